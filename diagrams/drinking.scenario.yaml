@@ -1,0 +1,29 @@
+# The drinking task of the BrainGate2/DLR study (Vogel et al. 2015): arm and five-finger hand
+# on the table edge, a half-full 0.5 L bottle on the table, the user seated across.
+# Until the assistive planner lands, the arm is held by gravity compensation + joint damping.
+description: drinking scene (arm held, hand open, bottle resting)
+diagram: drinking
+directives:
+- add_directives:
+    file: package://assistive_drake/drinking.dmd.yaml
+plant_config:
+  time_step: 0.001
+  discrete_contact_approximation: sap
+  contact_model: hydroelastic_with_fallback
+arm_model: arm7
+hand_model: hand5
+bottle:
+  model_instance: bottle
+  fill: half
+systems:
+  hold:
+    arm_damping: [8.0, 8.0, 4.0, 4.0, 1.0, 1.0, 0.3]   # N·m·s/rad per joint
+    hand_stiffness: 0.5                                 # N·m/rad, holds the hand open
+    hand_damping: 0.005                                 # N·m·s/rad
+simulation:
+  duration: 10.0
+  seed: 0
+  target_realtime_rate: 0.0
+recording:
+  html: true
+  publish_period: 0.04

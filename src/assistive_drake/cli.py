@@ -1,0 +1,151 @@
+"""The ``assistive-drake`` command line.
+
+``assistive-drake run NAME``     simulate a scenario, write replay.html, metrics.json, figure
+``assistive-drake render NAME``  write the diagram's Graphviz picture next to its scenario
+``assistive-drake list``         the scenarios that ship with the package
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import math
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+__all__ = ["main"]
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}")
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
+    return value
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="assistive-drake",
+        description="Build, simulate, analyse and linearise assistive robots on Drake.")
+    parser.add_argument("-v", "--verbose", action="store_true", help="log at INFO level")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    run = sub.add_parser("run", help="simulate a scenario and write its replay and metrics",
+                         description="Simulate a scenario; write DIR/replay.html, "
+                                     "DIR/metrics.json and DIR/figure.png.")
+    run.add_argument("name", metavar="NAME", help="scenario name (e.g. drinking) or file path")
+    run.add_argument("--out", type=Path, default=None,
+                     help="output folder (default: out/NAME)")
+    run.add_argument("--duration", type=_positive_float, default=None,
+                     help="simulated seconds (default: the scenario's)")
+    run.add_argument("--seed", type=int, default=None, help="random seed (default: the scenario's)")
+    run.add_argument("--no-html", action="store_true",
+                     help="do not record Meshcat or write replay.html (faster)")
+    run.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+    render = sub.add_parser("render", help="write the diagram's Graphviz SVG",
+                            description="Write NAME.svg (Graphviz) of the built diagram next to "
+                                        "the scenario file, or a .dot file if `dot` is missing.")
+    render.add_argument("name", metavar="NAME", help="scenario name or file path")
+    render.add_argument("--out", type=Path, default=None,
+                        help="output file (.svg or .dot; default: next to the scenario)")
+    render.add_argument("--max-depth", type=int, default=1, help="Graphviz nesting depth")
+
+    sub.add_parser("list", help="list the scenarios shipped with the package",
+                   description="List the scenarios shipped with the package.")
+    return parser
+
+
+def _cmd_run(args) -> int:
+    from pydrake.geometry import Meshcat
+
+    from .analysis import save_figure
+    from .build import build_diagram
+    from .scenario import load_scenario
+    from .simulate import simulate, write_html, write_metrics
+
+    scenario = load_scenario(args.name)
+    if args.seed is not None:
+        scenario.simulation.seed = args.seed
+    if args.no_html:
+        scenario.recording.html = False
+    out = args.out if args.out is not None else Path("out") / scenario.name
+    meshcat = Meshcat() if scenario.recording.html else None
+    built = build_diagram(scenario, meshcat)
+    for note in built.notes:
+        print(f"note: {note}")
+    result = simulate(built, args.duration, progress=not args.no_progress)
+    written = [write_metrics(result.metrics, out / "metrics.json")]
+    if built.figure is not None:
+        written.append(save_figure(built.figure(result.simulator.get_context()),
+                                   out / "figure.png"))
+    if scenario.recording.html:
+        written.append(write_html(built, out / "replay.html"))
+    m = result.metrics
+    print(f"{scenario.name}: simulated {m['sim_time_s']:.2f} s in {m['wall_time_s']:.2f} s "
+          f"(realtime factor {m['realtime_factor']:.2f})")
+    for path in written:
+        print(f"wrote {path}")
+    return 0
+
+
+def _cmd_render(args) -> int:
+    from .build import build_diagram
+    from .scenario import load_scenario
+
+    scenario = load_scenario(args.name)
+    built = build_diagram(scenario)
+    dot_text = built.diagram.GetGraphvizString(max_depth=args.max_depth)
+    target = args.out if args.out is not None else \
+        Path(scenario.source).parent / f"{scenario.name}.svg"
+    target.parent.mkdir(parents=True, exist_ok=True)
+    dot = shutil.which("dot")
+    if dot is None or target.suffix == ".dot":
+        dot_path = target.with_suffix(".dot")
+        dot_path.write_text(dot_text)
+        print(f"wrote {dot_path}")
+        if dot is None:
+            print("Graphviz `dot` is not installed, so no SVG was made: install it "
+                  "(Debian/Ubuntu: `apt-get install graphviz`) and run this again.")
+        return 0
+    svg = subprocess.run([dot, "-Tsvg"], input=dot_text, capture_output=True, text=True)
+    if svg.returncode != 0:
+        print(f"error: dot failed: {svg.stderr.strip().splitlines()[0:1]}", file=sys.stderr)
+        return 1
+    target.write_text(svg.stdout)
+    print(f"wrote {target}")
+    return 0
+
+
+def _cmd_list(args) -> int:
+    from .scenario import available_scenarios, load_scenario
+    for name in available_scenarios():
+        print(f"{name:16s} {load_scenario(name).description}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``assistive-drake``; returns the exit code."""
+    from .scenario import ScenarioError
+
+    args = _parser().parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
+                        format="%(levelname)s %(name)s: %(message)s")
+    commands = {"run": _cmd_run, "render": _cmd_render, "list": _cmd_list}
+    try:
+        return commands[args.command](args)
+    except ScenarioError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

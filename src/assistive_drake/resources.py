@@ -1,0 +1,35 @@
+"""Where the package's data lives: the models and the scenario files.
+
+In a wheel they are package data (``assistive_drake/models``, ``assistive_drake/diagrams``);
+in an editable install or a source checkout they are the top-level ``models/`` and
+``diagrams/`` folders of the repository.
+"""
+
+from pathlib import Path
+
+_PACKAGE_DIR = Path(__file__).resolve().parent
+_REPO_DIR = _PACKAGE_DIR.parents[1]
+
+
+def _data_dir(name: str) -> Path:
+    for candidate in (_PACKAGE_DIR / name, _REPO_DIR / name):
+        if candidate.is_dir():
+            return candidate
+    raise FileNotFoundError(
+        f"assistive_drake data folder '{name}' not found next to {_PACKAGE_DIR} "
+        f"or in {_REPO_DIR}; reinstall the package")
+
+
+def models_dir() -> Path:
+    """The folder holding the SDF models, ``package.xml`` and ``*.dmd.yaml``."""
+    return _data_dir("models")
+
+
+def diagrams_dir() -> Path:
+    """The folder holding ``<name>.scenario.yaml`` and rendered ``<name>.svg``."""
+    return _data_dir("diagrams")
+
+
+def package_xml() -> Path:
+    """The ``package.xml`` that maps ``package://assistive_drake/`` to :func:`models_dir`."""
+    return models_dir() / "package.xml"

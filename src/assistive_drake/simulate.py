@@ -1,0 +1,99 @@
+"""Runs a built diagram: progress bar, Meshcat recording, HTML replay, metrics."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import logging
+import time
+from pathlib import Path
+
+from pydrake.systems.analysis import Simulator
+from tqdm.auto import tqdm
+
+from .build import BuiltDiagram
+
+__all__ = ["RunResult", "simulate", "write_html", "write_metrics"]
+
+_log = logging.getLogger(__name__)
+
+
+@dataclasses.dataclass
+class RunResult:
+    metrics: dict
+    """At least ``sim_time_s``, ``wall_time_s``, ``realtime_factor``, plus the diagram's own."""
+    simulator: Simulator
+    html_path: Path | None = None
+
+
+def simulate(built: BuiltDiagram, duration: float | None = None, *,
+             progress: bool = True, record: bool | None = None,
+             target_realtime_rate: float | None = None) -> RunResult:
+    """Simulates ``built`` for ``duration`` seconds (default: the scenario's).
+
+    Shows a tqdm bar over simulated time. If the diagram has a Meshcat visualizer and
+    ``record`` (default: the scenario's ``recording.html``) the run is recorded, and the
+    recording is published so that :func:`write_html` can save it.
+    """
+    scenario = built.scenario
+    duration = scenario.simulation.duration if duration is None else float(duration)
+    if not duration > 0:
+        raise ValueError(f"duration must be > 0 s, got {duration}")
+    record = scenario.recording.html if record is None else record
+    rate = (scenario.simulation.target_realtime_rate if target_realtime_rate is None
+            else target_realtime_rate)
+    visualizer = built.visualizer if record else None
+
+    context = built.create_context()
+    initial = context.Clone()
+    simulator = Simulator(built.diagram, context)
+    simulator.set_target_realtime_rate(rate)
+    if visualizer is not None:
+        visualizer.StartRecording(set_transforms_while_recording=False)
+    simulator.Initialize()
+    chunk = max(duration / 200.0, 1e-3)
+    start = time.perf_counter()
+    with tqdm(total=duration, unit="sim s", disable=not progress,
+              bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} sim s [{elapsed}<{remaining}]",
+              desc=scenario.name) as bar:
+        t = 0.0
+        while t < duration - 1e-12:
+            t_next = min(duration, t + chunk)
+            simulator.AdvanceTo(t_next)
+            bar.update(t_next - t)
+            t = t_next
+    wall = time.perf_counter() - start
+    if visualizer is not None:
+        visualizer.StopRecording()
+        visualizer.PublishRecording()
+    metrics = {
+        "scenario": scenario.name,
+        "sim_time_s": float(context.get_time()),
+        "wall_time_s": wall,
+        "realtime_factor": float(context.get_time()) / wall if wall > 0 else float("inf"),
+        "time_step_s": scenario.plant_config.time_step,
+        "seed": scenario.simulation.seed,
+        "build_time_s": built.build_time_s,
+    }
+    if built.metrics is not None:
+        metrics.update(built.metrics(initial, context))
+    _log.info("simulated %.3f s in %.3f s wall", metrics["sim_time_s"], wall)
+    return RunResult(metrics=metrics, simulator=simulator)
+
+
+def write_html(built: BuiltDiagram, path: str | Path) -> Path:
+    """Writes the Meshcat recording of the last run as one self-contained HTML file."""
+    if built.visualizer is None:
+        raise ValueError("the diagram was built without Meshcat; nothing to write")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(built.meshcat.StaticHtml())
+    return path
+
+
+def write_metrics(metrics: dict, path: str | Path) -> Path:
+    """Writes ``metrics`` as pretty JSON."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(metrics, indent=2, sort_keys=True) + "\n")
+    return path

@@ -1,0 +1,39 @@
+"""Diagram builders: every system named, ports wired, errors for unknown diagrams."""
+
+import dataclasses
+
+import pytest
+
+from assistive_drake.build import DIAGRAM_BUILDERS, build_diagram
+from assistive_drake.scenario import ScenarioError
+
+
+def test_drinking_builds_with_named_systems(drinking):
+    built = build_diagram(drinking)
+    names = [s.get_name() for s in built.diagram.GetSystems()]
+    assert len(names) == len(set(names))
+    for name in names:
+        assert name and "@" not in name, f"unnamed system: {name}"
+    for expected in ("plant", "scene_graph", "hold_controller", "robot_state",
+                     "robot_actuation"):
+        assert expected in names
+    assert built.build_time_s > 0
+    assert any("gravity compensation" in n for n in built.notes)
+
+
+def test_unknown_diagram_is_a_scenario_error(drinking):
+    bad = dataclasses.replace(drinking, diagram="juggling")
+    with pytest.raises(ScenarioError, match="diagram: expected one of drinking"):
+        build_diagram(bad)
+    assert "drinking" in DIAGRAM_BUILDERS
+
+
+def test_missing_arm_instance_is_a_scenario_error(drinking):
+    bad = dataclasses.replace(drinking, arm_model="arm9")
+    with pytest.raises(ScenarioError, match="arm_model: no model instance named 'arm9'"):
+        build_diagram(bad)
+
+
+def test_graphviz_string(drinking):
+    dot = build_diagram(drinking).diagram.GetGraphvizString(max_depth=1)
+    assert "hold_controller" in dot and "plant" in dot

@@ -1,0 +1,90 @@
+"""The assistive-drake command line: run, render, list, errors without tracebacks."""
+
+import json
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from assistive_drake.cli import main
+
+CLI = [sys.executable, "-m", "assistive_drake.cli"]
+
+
+def test_run_writes_metrics_and_figure(tmp_path, capsys):
+    assert main(["run", "drinking", "--duration", "0.1", "--no-html", "--no-progress",
+                 "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "gravity compensation" in out  # the CLI says the arm is only held
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    for key in ("sim_time_s", "wall_time_s", "realtime_factor"):
+        assert key in metrics
+    assert metrics["sim_time_s"] == pytest.approx(0.1)
+    assert (tmp_path / "figure.png").stat().st_size > 10_000
+    assert not (tmp_path / "replay.html").exists()
+
+
+@pytest.mark.slow
+def test_run_writes_replay(tmp_path):
+    proc = subprocess.run(CLI + ["run", "drinking", "--duration", "0.2", "--seed", "3",
+                                 "--out", str(tmp_path)], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "replay.html").stat().st_size > 100_000
+    assert json.loads((tmp_path / "metrics.json").read_text())["seed"] == 3
+
+
+def test_bad_scenario_exits_2_with_one_line(tmp_path):
+    bad = tmp_path / "bad.scenario.yaml"
+    bad.write_text("simulation: {duraton: 1}\n")
+    proc = subprocess.run(CLI + ["run", str(bad)], capture_output=True, text=True)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in proc.stderr
+    assert lines[0].startswith("error: ") and "simulation.duraton: unknown key" in lines[0]
+
+
+@pytest.mark.parametrize("args,fragment", [
+    (["run", "nope"], "unknown scenario 'nope'"),
+    (["run", "drinking", "--duration", "-3"], "expected a finite number > 0"),
+    (["run", "drinking", "--duration", "nan"], "expected a finite number > 0"),
+    (["run", "drinking", "--seed", "x"], "invalid int value"),
+    (["fly"], "invalid choice"),
+])
+def test_user_mistakes_exit_2_without_traceback(args, fragment):
+    proc = subprocess.run(CLI + args, capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr and fragment in proc.stderr
+
+
+@pytest.mark.parametrize("args", [[], ["run"], ["render"], ["list"]])
+def test_help(args, capsys):
+    with pytest.raises(SystemExit) as info:
+        main(args + ["--help"])
+    assert info.value.code == 0
+    assert "usage: assistive-drake" in capsys.readouterr().out
+
+
+def test_list(capsys):
+    assert main(["list"]) == 0
+    assert "drinking" in capsys.readouterr().out
+
+
+def test_render(tmp_path, capsys):
+    target = tmp_path / "drinking.svg"
+    assert main(["render", "drinking", "--out", str(target)]) == 0
+    out = capsys.readouterr().out
+    if shutil.which("dot"):
+        text = target.read_text()
+        assert text.lstrip().startswith("<?xml") and "<svg" in text
+        assert "hold_controller" in text
+    else:
+        assert "apt-get install graphviz" in out
+        assert "hold_controller" in target.with_suffix(".dot").read_text()
+
+
+def test_console_script_is_installed():
+    exe = shutil.which("assistive-drake")
+    assert exe, "pip install -e . must install the assistive-drake console script"
+    proc = subprocess.run([exe, "--help"], capture_output=True, text=True)
+    assert proc.returncode == 0 and "run" in proc.stdout

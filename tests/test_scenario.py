@@ -1,0 +1,127 @@
+"""Scenario files: typed loading, and one-line errors for malformed files."""
+
+import dataclasses
+
+import pytest
+from pydrake.multibody.plant import MultibodyPlantConfig
+
+from assistive_drake.scenario import (Scenario, ScenarioError, available_scenarios,
+                                      load_scenario)
+
+GOOD_DIRECTIVES = """directives:
+- add_directives:
+    file: package://assistive_drake/drinking.dmd.yaml
+"""
+
+# (case id, file body, fragments the one-line message must contain: key, what was expected)
+BAD_FILES = [
+    ("unknown_top_key", GOOD_DIRECTIVES + "simulaton: {duration: 1}\n",
+     ["simulaton: unknown key", "expected one of", "simulation"]),
+    ("unknown_nested_key", GOOD_DIRECTIVES + "simulation: {duraton: 1}\n",
+     ["simulation.duraton: unknown key", "duration"]),
+    ("unknown_plant_config_key", GOOD_DIRECTIVES + "plant_config: {time_stpe: 0.001}\n",
+     ["plant_config.time_stpe: unknown key", "time_step"]),
+    ("unknown_directive", "directives:\n- add_modle: {name: x, file: y.sdf}\n",
+     ["directives[0].add_modle: unknown key", "add_model"]),
+    ("float_is_text", GOOD_DIRECTIVES + "simulation: {duration: ten}\n",
+     ["simulation.duration: expected a number", "'ten'"]),
+    ("int_is_float", GOOD_DIRECTIVES + "simulation: {seed: 1.5}\n",
+     ["simulation.seed: expected an integer", "1.5"]),
+    ("bool_is_number", GOOD_DIRECTIVES + "recording: {html: 3}\n",
+     ["recording.html: expected true or false", "3"]),
+    ("section_is_scalar", GOOD_DIRECTIVES + "simulation: 3\n",
+     ["simulation: expected a mapping (SimulationConfig)"]),
+    ("directives_not_list", "directives: {add_model: 1}\n",
+     ["directives: expected a list"]),
+    ("joint_position_is_text", """directives:
+- add_model:
+    name: arm7
+    file: package://assistive_drake/arm7.sdf
+    default_joint_positions: {joint1: [up]}
+""", ["directives[0].add_model.default_joint_positions.joint1: expected a number"]),
+    ("missing_model_file", "directives:\n- add_model: {name: x, "
+     "file: package://assistive_drake/no_such_robot.sdf}\n",
+     ["directives[0].add_model.file: model file", "no_such_robot.sdf", "not found"]),
+    ("missing_directives_file", "directives:\n- add_directives: {file: nowhere.dmd.yaml}\n",
+     ["directives[0].add_directives.file: model file", "nowhere.dmd.yaml", "not found"]),
+    ("unknown_package", "directives:\n- add_model: {name: x, file: package://drake_models/x.sdf}\n",
+     ["directives[0].add_model.file", "unknown package 'drake_models'"]),
+    ("negative_duration", GOOD_DIRECTIVES + "simulation: {duration: -1}\n",
+     ["simulation.duration: expected a finite number > 0", "-1"]),
+    ("nan_time_step", GOOD_DIRECTIVES + "plant_config: {time_step: .nan}\n",
+     ["plant_config.time_step: expected a finite number > 0 and <= 0.1", "nan"]),
+    ("huge_time_step", GOOD_DIRECTIVES + "plant_config: {time_step: 0.5}\n",
+     ["plant_config.time_step: expected a finite number > 0 and <= 0.1", "0.5"]),
+    ("bad_solver", GOOD_DIRECTIVES + "plant_config: {discrete_contact_approximation: fast}\n",
+     ["plant_config.discrete_contact_approximation: expected one of sap", "'fast'"]),
+    ("bad_fill", GOOD_DIRECTIVES + "bottle: {fill: overflowing}\n",
+     ["bottle.fill: expected one of empty, half, full", "'overflowing'"]),
+    ("negative_gain", GOOD_DIRECTIVES + "systems: {hold: {arm_damping: [1, -2]}}\n",
+     ["systems.hold.arm_damping[1]: expected a finite number >= 0", "-2"]),
+    ("gain_not_list", GOOD_DIRECTIVES + "systems: {hold: {arm_damping: 2}}\n",
+     ["systems.hold.arm_damping: expected a list", "2"]),
+    ("no_directives", "simulation: {duration: 1}\n",
+     ["directives: expected at least one model directive"]),
+    ("not_yaml", "simulation: [1, 2\nrecording: 3\n", ["not valid YAML"]),
+    ("top_is_list", "- 1\n- 2\n", ["expected a mapping of scenario keys"]),
+    ("source_in_file", GOOD_DIRECTIVES + "source: elsewhere\n",
+     ["source: set by load_scenario"]),
+]
+
+
+@pytest.mark.parametrize("case,body,fragments", BAD_FILES, ids=[c[0] for c in BAD_FILES])
+def test_bad_file_gives_one_line_error(tmp_path, case, body, fragments):
+    path = tmp_path / f"{case}.scenario.yaml"
+    path.write_text(body)
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    message = str(info.value)
+    assert "\n" not in message
+    assert message.startswith(str(path) + ": "), message
+    for fragment in fragments:
+        assert fragment in message, message
+
+
+def test_drinking_loads_typed():
+    s = load_scenario("drinking")
+    assert isinstance(s, Scenario)
+    assert s.name == "drinking" and s.diagram == "drinking"
+    assert isinstance(s.plant_config, MultibodyPlantConfig)
+    assert s.plant_config.time_step == 0.001
+    assert s.plant_config.discrete_contact_approximation == "sap"
+    assert s.bottle.fill == "half"
+    assert s.source.endswith("drinking.scenario.yaml")
+    assert len(s.directives) >= 1
+
+
+def test_defaults_fill_what_a_file_leaves_out(tmp_path):
+    path = tmp_path / "minimal.scenario.yaml"
+    path.write_text(GOOD_DIRECTIVES)
+    s = load_scenario(path)
+    assert s.name == "minimal"
+    assert s.simulation == type(s.simulation)()
+    assert s.plant_config.discrete_contact_approximation == "sap"
+    assert s.plant_config.time_step == 0.001
+
+
+def test_yaml_number_quirk_is_accepted(tmp_path):
+    # YAML 1.1 reads 1e-3 (no dot) as a string; it is still a number to us and to Drake.
+    path = tmp_path / "quirk.scenario.yaml"
+    path.write_text(GOOD_DIRECTIVES + "plant_config: {time_step: 1e-3}\n")
+    assert load_scenario(path).plant_config.time_step == pytest.approx(1e-3)
+
+
+def test_unknown_name_lists_known():
+    with pytest.raises(ScenarioError, match="unknown scenario 'nope' \\(known: .*drinking"):
+        load_scenario("nope")
+
+
+def test_available_scenarios_includes_drinking():
+    assert "drinking" in available_scenarios()
+
+
+def test_rng_is_seeded():
+    s = load_scenario("drinking")
+    assert s.rng().random() == s.rng().random()
+    s2 = dataclasses.replace(s, simulation=dataclasses.replace(s.simulation, seed=1))
+    assert s2.rng().random() != s.rng().random()
