@@ -167,8 +167,8 @@ def _hold_figure(built: "BuiltDiagram", state_log):
                 bottle_xyz.append(body.EvalPoseInWorld(scratch).translation())
         return plot_hold_run(t, np.array(q_arm).T, np.array(tcp_xyz).T,
                              np.array(bottle_xyz).T if body is not None else None,
-                             title=f"{built.scenario.name}: {built.notes[0].split(':')[-1]}"
-                             if built.notes else "")
+                             title=f"{built.scenario.name}: arm held by gravity compensation "
+                                   f"+ joint damping, hand open, bottle resting")
 
     return figure
 

@@ -134,8 +134,9 @@ def main(argv: list[str] | None = None) -> int:
     from .scenario import ScenarioError
 
     args = _parser().parse_args(argv)
-    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
-                        format="%(levelname)s %(name)s: %(message)s")
+    level = logging.INFO if args.verbose else logging.WARNING
+    logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
+    logging.getLogger("drake").setLevel(level)
     commands = {"run": _cmd_run, "render": _cmd_render, "list": _cmd_list}
     try:
         return commands[args.command](args)

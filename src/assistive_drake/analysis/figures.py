@@ -36,8 +36,8 @@ def plot_hold_run(t: np.ndarray, q_arm: np.ndarray, tcp_xyz: np.ndarray,
     ax_p.plot(t, 1e3 * drift, color="tab:red")
     ax_p.set_ylabel("TCP drift [mm]")
     if bottle_xyz is not None:
-        ax_b.plot(t, bottle_xyz[2], color="tab:blue")
-        ax_b.set_ylabel("bottle base z [m]")
+        ax_b.plot(t, 1e3 * (bottle_xyz[2] - bottle_xyz[2, 0]), color="tab:blue")
+        ax_b.set_ylabel("bottle z − z(0) [mm]")
     else:
         ax_b.set_visible(False)
     ax_b.set_xlabel("time [s]")
