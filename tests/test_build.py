@@ -4,8 +4,9 @@ import dataclasses
 
 import pytest
 
-from assistive_drake.build import DIAGRAM_BUILDERS, build_diagram
-from assistive_drake.scenario import ScenarioError
+from assistive_drake.build import build_diagram
+from assistive_drake.scenario import ScenarioError, load_scenario
+from assistive_drake.scenarios import available_diagrams
 
 
 def test_drinking_builds_with_named_systems(drinking):
@@ -21,11 +22,15 @@ def test_drinking_builds_with_named_systems(drinking):
     assert any("gravity compensation" in n for n in built.notes)
 
 
-def test_unknown_diagram_is_a_scenario_error(drinking):
+def test_unknown_diagram_is_a_scenario_error(drinking, tmp_path):
     bad = dataclasses.replace(drinking, diagram="juggling")
-    with pytest.raises(ScenarioError, match="diagram: expected one of drinking"):
+    with pytest.raises(ScenarioError, match="diagram: expected one of .*drinking.*'juggling'"):
         build_diagram(bad)
-    assert "drinking" in DIAGRAM_BUILDERS
+    assert "drinking" in available_diagrams()
+    path = tmp_path / "juggling.scenario.yaml"
+    path.write_text("diagram: juggling\n")
+    with pytest.raises(ScenarioError, match=f"^{path}: diagram: expected one of"):
+        load_scenario(path)
 
 
 def test_missing_arm_instance_is_a_scenario_error(drinking):

@@ -50,6 +50,8 @@ def test_bad_scenario_exits_2_with_one_line(tmp_path):
     (["run", "drinking", "--duration", "nan"], "expected a finite number > 0"),
     (["run", "drinking", "--seed", "x"], "invalid int value"),
     (["fly"], "invalid choice"),
+    (["run", "drinking", "--bogus", "1"], "unrecognized arguments: --bogus"),
+    (["list", "--bogus"], "unrecognized arguments: --bogus"),
 ])
 def test_user_mistakes_exit_2_without_traceback(args, fragment):
     proc = subprocess.run(CLI + args, capture_output=True, text=True)
@@ -63,6 +65,13 @@ def test_help(args, capsys):
         main(args + ["--help"])
     assert info.value.code == 0
     assert "usage: assistive-drake" in capsys.readouterr().out
+
+
+def test_run_options_lists_diagram_options(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["run", "drinking", "--options"])
+    assert info.value.code == 0
+    assert "usage: assistive-drake run drinking" in capsys.readouterr().out
 
 
 def test_list(capsys):

@@ -56,6 +56,8 @@ BAD_FILES = [
      ["plant_config.discrete_contact_approximation: expected one of sap", "'fast'"]),
     ("bad_fill", GOOD_DIRECTIVES + "bottle: {fill: overflowing}\n",
      ["bottle.fill: expected one of empty, half, full", "'overflowing'"]),
+    ("diagram_not_text", GOOD_DIRECTIVES + "diagram: [drinking]\n",
+     ["diagram: expected a string"]),
     ("negative_gain", GOOD_DIRECTIVES + "systems: {hold: {arm_damping: [1, -2]}}\n",
      ["systems.hold.arm_damping[1]: expected a finite number >= 0", "-2"]),
     ("gain_not_list", GOOD_DIRECTIVES + "systems: {hold: {arm_damping: 2}}\n",
@@ -84,7 +86,7 @@ def test_bad_file_gives_one_line_error(tmp_path, case, body, fragments):
 
 def test_drinking_loads_typed():
     s = load_scenario("drinking")
-    assert isinstance(s, Scenario)
+    assert isinstance(s, Scenario) and type(s).__name__ == "DrinkingScenario"
     assert s.name == "drinking" and s.diagram == "drinking"
     assert isinstance(s.plant_config, MultibodyPlantConfig)
     assert s.plant_config.time_step == 0.001
@@ -125,3 +127,25 @@ def test_rng_is_seeded():
     assert s.rng().random() == s.rng().random()
     s2 = dataclasses.replace(s, simulation=dataclasses.replace(s.simulation, seed=1))
     assert s2.rng().random() != s.rng().random()
+
+
+def _dataclasses_in(schema, seen):
+    import typing
+    if dataclasses.is_dataclass(schema) and schema not in seen:
+        seen.add(schema)
+        for f in dataclasses.fields(schema):
+            yield schema, f
+            for arg in (f.type, *typing.get_args(f.type)):
+                yield from _dataclasses_in(arg, seen)
+
+
+@pytest.mark.parametrize("diagram", __import__(
+    "assistive_drake.scenarios", fromlist=["available_diagrams"]).available_diagrams())
+def test_schemas_have_real_field_types(diagram):
+    """yaml_load_typed reads dataclass field types as written: a module with
+    `from __future__ import annotations` would turn them into strings and break loading."""
+    from assistive_drake.scenarios import diagram_module
+    schema = diagram_module(diagram).SCHEMA
+    assert issubclass(schema, Scenario)
+    for owner, f in _dataclasses_in(schema, set()):
+        assert not isinstance(f.type, str), f"{owner.__name__}.{f.name}: {f.type!r}"

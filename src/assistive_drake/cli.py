@@ -3,6 +3,11 @@
 ``assistive-drake run NAME``     simulate a scenario, write replay.html, metrics.json, figure
 ``assistive-drake render NAME``  write the diagram's Graphviz picture next to its scenario
 ``assistive-drake list``         the scenarios that ship with the package
+
+Extending it: a diagram module (``assistive_drake/scenarios/NAME.py``) may add options to
+``run NAME`` with ``add_arguments(parser)`` / ``apply_arguments(scenario, args)``; a module in
+``assistive_drake/commands/`` with ``register(subparsers)`` adds a subcommand (it sets
+``handler=`` with ``set_defaults``; the handler takes the parsed args, returns the exit code).
 """
 
 from __future__ import annotations
@@ -47,6 +52,10 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--no-html", action="store_true",
                      help="do not record Meshcat or write replay.html (faster)")
     run.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    run.epilog = ("A scenario's diagram may take more options: "
+                  "`assistive-drake run NAME --options` lists them.")
+    run.add_argument("--options", action="store_true",
+                     help="list the options this scenario's diagram adds, and exit")
 
     render = sub.add_parser("render", help="write the diagram's Graphviz SVG",
                             description="Write NAME.svg (Graphviz) of the built diagram next to "
@@ -58,7 +67,36 @@ def _parser() -> argparse.ArgumentParser:
 
     sub.add_parser("list", help="list the scenarios shipped with the package",
                    description="List the scenarios shipped with the package.")
+    run.set_defaults(handler=_cmd_run)
+    render.set_defaults(handler=_cmd_render)
+    sub.choices["list"].set_defaults(handler=_cmd_list)
+    _register_commands(sub)
     return parser
+
+
+def _register_commands(sub) -> None:
+    import importlib
+    import pkgutil
+
+    from . import commands
+    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
+        if not info.name.startswith("_"):
+            importlib.import_module(f"{commands.__name__}.{info.name}").register(sub)
+
+
+def _scenario_options(scenario, extra: list[str]):
+    """Parses the options the scenario's diagram module adds to ``run`` (exit 2 if bad)."""
+    from .scenarios import diagram_module
+    module = diagram_module(scenario.diagram, scenario.source)
+    parser = argparse.ArgumentParser(prog=f"assistive-drake run {scenario.name}",
+                                     description=f"Options of the {scenario.diagram} diagram.")
+    add = getattr(module, "add_arguments", None)
+    if add is not None:
+        add(parser)
+    args = parser.parse_args(extra)
+    apply = getattr(module, "apply_arguments", None)
+    if apply is not None:
+        apply(scenario, args)
 
 
 def _cmd_run(args) -> int:
@@ -70,6 +108,7 @@ def _cmd_run(args) -> int:
     from .simulate import simulate, write_html, write_metrics
 
     scenario = load_scenario(args.name)
+    _scenario_options(scenario, ["--help"] if args.options else args.extra)
     if args.seed is not None:
         scenario.simulation.seed = args.seed
     if args.no_html:
@@ -133,13 +172,16 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of ``assistive-drake``; returns the exit code."""
     from .scenario import ScenarioError
 
-    args = _parser().parse_args(argv)
+    parser = _parser()
+    args, extra = parser.parse_known_args(argv)
+    if extra and args.command != "run":
+        parser.error(f"unrecognized arguments: {' '.join(extra)}")
+    args.extra = extra
     level = logging.INFO if args.verbose else logging.WARNING
     logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
     logging.getLogger("drake").setLevel(level)
-    commands = {"run": _cmd_run, "render": _cmd_render, "list": _cmd_list}
     try:
-        return commands[args.command](args)
+        return args.handler(args)
     except ScenarioError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

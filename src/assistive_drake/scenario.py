@@ -19,12 +19,11 @@ from pydrake.multibody.parsing import ModelDirective, PackageMap
 from pydrake.multibody.plant import MultibodyPlantConfig
 
 from .resources import diagrams_dir, package_xml
-from .validation import ScenarioError, check_schema, check_number, check_choice
+from .validation import ScenarioError, check_choice, check_number, check_schema
 
 __all__ = [
-    "BottleConfig", "JointHoldParams", "RecordingConfig", "Scenario", "ScenarioError",
-    "SimulationConfig", "SystemsConfig", "available_scenarios", "load_scenario",
-    "scenario_path",
+    "BottleConfig", "RecordingConfig", "Scenario", "ScenarioError", "SimulationConfig",
+    "available_scenarios", "load_scenario", "scenario_path",
 ]
 
 #: Liquid fill of the 0.5 L bottle → total mass in kg (PET shell with cap: 0.05 kg).
@@ -57,23 +56,6 @@ class BottleConfig:
     """``empty``, ``half`` or ``full`` (0.05, 0.30, 0.55 kg; 0.5 L bottle)."""
 
 
-@dataclasses.dataclass
-class JointHoldParams:
-    """Parameters of :class:`~assistive_drake.control.JointHoldController`."""
-    arm_damping: typing.List[float] = dataclasses.field(
-        default_factory=lambda: [8.0, 8.0, 4.0, 4.0, 1.0, 1.0, 0.3])
-    """Joint damping of the arm, N·m·s/rad, one per joint (explicit: kd·dt/M_ii < 0.5)."""
-    hand_stiffness: float = 0.5
-    """Stiffness of the hand's joints toward their held posture, N·m/rad."""
-    hand_damping: float = 0.005
-    """Damping of the hand's joints, N·m·s/rad."""
-
-
-@dataclasses.dataclass
-class SystemsConfig:
-    hold: JointHoldParams = dataclasses.field(default_factory=JointHoldParams)
-
-
 def _default_plant_config() -> MultibodyPlantConfig:
     return MultibodyPlantConfig(
         time_step=0.001, discrete_contact_approximation="sap",
@@ -86,7 +68,8 @@ class Scenario:
     """Defaults to the file's stem (``drinking`` for ``drinking.scenario.yaml``)."""
     description: str = ""
     diagram: str = "drinking"
-    """Which builder in :mod:`assistive_drake.build` wires the diagram."""
+    """Which module of :mod:`assistive_drake.scenarios` defines the schema and wires the
+    diagram (``drinking`` → ``assistive_drake/scenarios/drinking.py``)."""
     directives: typing.List[ModelDirective] = dataclasses.field(default_factory=list)
     plant_config: MultibodyPlantConfig = dataclasses.field(
         default_factory=_default_plant_config)
@@ -95,7 +78,6 @@ class Scenario:
     hand_model: str = "hand5"
     """Model instance of the hand mounted on the arm's flange."""
     bottle: BottleConfig = dataclasses.field(default_factory=BottleConfig)
-    systems: SystemsConfig = dataclasses.field(default_factory=SystemsConfig)
     simulation: SimulationConfig = dataclasses.field(default_factory=SimulationConfig)
     recording: RecordingConfig = dataclasses.field(default_factory=RecordingConfig)
     source: str = ""
@@ -149,15 +131,23 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         raise ScenarioError(f"{where}: expected a mapping of scenario keys at the top level")
     if "source" in raw:
         raise ScenarioError(f"{where}: source: set by load_scenario, not allowed in the file")
-    check_schema(Scenario, raw, where, path="")
+    diagram = raw.get("diagram", Scenario.diagram)
+    check_schema(str, diagram, where, path="diagram")
+    from .scenarios import diagram_module  # the per-diagram modules import this one
+    module = diagram_module(diagram, where)
+    schema = module.SCHEMA
+    check_schema(schema, raw, where, path="")
     try:
-        scenario = yaml_load_typed(schema=Scenario, data=text)
+        scenario = yaml_load_typed(schema=schema, data=text)
     except Exception as e:
         raise ScenarioError(f"{where}: {' '.join(str(e).split())}") from None
     scenario.source = where
     if not scenario.name:
         scenario.name = path.name[:-len(_SUFFIX)] if path.name.endswith(_SUFFIX) else path.stem
     _check_values(scenario, where)
+    check = getattr(module, "check", None)
+    if check is not None:
+        check(scenario, where)
     return scenario
 
 
@@ -175,11 +165,6 @@ def _check_values(s: Scenario, where: str) -> None:
     check_choice(where, "plant_config.contact_model", pc.contact_model,
                  ("point", "hydroelastic", "hydroelastic_with_fallback"))
     check_choice(where, "bottle.fill", s.bottle.fill, tuple(BOTTLE_FILL_MASS_KG))
-    hold = s.systems.hold
-    for i, value in enumerate(hold.arm_damping):
-        check_number(where, f"systems.hold.arm_damping[{i}]", value, low=0.0)
-    check_number(where, "systems.hold.hand_stiffness", hold.hand_stiffness, low=0.0)
-    check_number(where, "systems.hold.hand_damping", hold.hand_damping, low=0.0)
     if not s.directives:
         raise ScenarioError(f"{where}: directives: expected at least one model directive")
     _check_directive_files(s.directives, where, Path(where).parent)

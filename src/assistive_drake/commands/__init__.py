@@ -1,0 +1,1 @@
+"""Extra ``assistive-drake`` subcommands: each module defines ``register(subparsers)``."""

@@ -1,0 +1,112 @@
+"""The drinking diagram (DLR/BrainGate2 drinking task).
+
+Scene: ``models/drinking.dmd.yaml`` — arm7 with hand5 on the table edge, a bottle and a glass
+on the table, the user seated across. Until the assistive planner lands, the arm is held by
+gravity compensation plus joint damping and the hand is kept open.
+"""
+
+import dataclasses
+
+import numpy as np
+from matplotlib.figure import Figure
+from pydrake.geometry import Meshcat
+from pydrake.systems.framework import Context, DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
+
+from ..analysis import plot_hold_run
+from ..build import BuiltDiagram, JointHoldParams, add_joint_hold, add_meshcat
+from ..scenario import Scenario
+from ..station import add_station
+
+__all__ = ["DrinkingScenario", "DrinkingSystems", "SCHEMA", "build"]
+
+
+@dataclasses.dataclass
+class DrinkingSystems:
+    hold: JointHoldParams = dataclasses.field(default_factory=JointHoldParams)
+
+
+@dataclasses.dataclass
+class DrinkingScenario(Scenario):
+    systems: DrinkingSystems = dataclasses.field(default_factory=DrinkingSystems)
+
+
+SCHEMA = DrinkingScenario
+
+
+def check(scenario: DrinkingScenario, where: str) -> None:
+    scenario.systems.hold.check(where, "systems.hold")
+
+
+def _metrics(built: BuiltDiagram):
+    station = built.station
+    plant = station.plant
+    tcp = plant.GetFrameByName("tcp", station.hand) if station.hand is not None else \
+        plant.GetFrameByName("flange", station.arm)
+
+    def metrics(initial: Context, final: Context) -> dict:
+        c0 = plant.GetMyContextFromRoot(initial)
+        c1 = plant.GetMyContextFromRoot(final)
+        q_drift = plant.GetPositions(c1, station.arm) - plant.GetPositions(c0, station.arm)
+        p0 = tcp.CalcPoseInWorld(c0).translation()
+        p1 = tcp.CalcPoseInWorld(c1).translation()
+        out = {"arm_joint_drift_max_rad": float(np.max(np.abs(q_drift))),
+               "tcp_drift_m": float(np.linalg.norm(p1 - p0))}
+        if station.bottle is not None:
+            (b,) = plant.GetBodyIndices(station.bottle)
+            body = plant.get_body(b)
+            d = (body.EvalPoseInWorld(c1).translation()
+                 - body.EvalPoseInWorld(c0).translation())
+            out["bottle_displacement_m"] = float(np.linalg.norm(d))
+            out["bottle_mass_kg"] = float(body.get_mass(c1))
+        return out
+
+    return metrics
+
+
+def _figure(built: BuiltDiagram, state_log):
+    station = built.station
+    plant = station.plant
+    tcp = (plant.GetFrameByName("tcp", station.hand) if station.hand is not None
+           else plant.GetFrameByName("flange", station.arm))
+
+    def figure(context: Context) -> Figure:
+        log = state_log.FindLog(context)
+        t, x = log.sample_times(), log.data()
+        scratch = plant.CreateDefaultContext()
+        q_arm, tcp_xyz, bottle_xyz = [], [], []
+        body = (plant.get_body(plant.GetBodyIndices(station.bottle)[0])
+                if station.bottle is not None else None)
+        for k in range(x.shape[1]):
+            plant.SetPositionsAndVelocities(scratch, x[:, k])
+            q_arm.append(plant.GetPositions(scratch, station.arm))
+            tcp_xyz.append(tcp.CalcPoseInWorld(scratch).translation())
+            if body is not None:
+                bottle_xyz.append(body.EvalPoseInWorld(scratch).translation())
+        return plot_hold_run(t, np.array(q_arm).T, np.array(tcp_xyz).T,
+                             np.array(bottle_xyz).T if body is not None else None,
+                             title=f"{built.scenario.name}: arm held by gravity compensation "
+                                   f"+ joint damping, hand open, bottle resting")
+
+    return figure
+
+
+def build(scenario: DrinkingScenario, meshcat: Meshcat | None = None) -> BuiltDiagram:
+    """Plant + ``hold_controller`` + a state log (+ Meshcat if given)."""
+    builder = DiagramBuilder()
+    station = add_station(builder, scenario)
+    add_joint_hold(builder, station, scenario.systems.hold)
+    state_log = LogVectorOutput(station.plant.get_state_output_port(), builder,
+                                publish_period=0.02)
+    state_log.set_name("plant_state_log")
+    visualizer = add_meshcat(builder, station, meshcat, scenario.recording.publish_period)
+    diagram = builder.Build()
+    diagram.set_name(scenario.name or "drinking")
+    built = BuiltDiagram(
+        diagram=diagram, station=station, scenario=scenario, meshcat=meshcat,
+        visualizer=visualizer,
+        notes=["the assistive planner has not landed yet: the drinking diagram holds the arm "
+               "with gravity compensation plus joint damping and keeps the hand open"])
+    built.metrics = _metrics(built)
+    built.figure = _figure(built, state_log)
+    return built
