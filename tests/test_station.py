@@ -142,3 +142,23 @@ def test_bottle_fill_sets_mass(station, fill):
     M = bottle_spatial_inertia(fill)
     assert M.IsPhysicallyValid()
     assert 0 < M.get_com()[2] <= 0.1 + 1e-12  # water sits low in a part-filled bottle
+
+
+def test_robot_plant_with_welded_hand(station):
+    """hand_joints=False: the arm's 7 joints, the hand as a rigid payload of the same mass."""
+    welded = make_robot_plant(station, hand_joints=False)
+    full = make_robot_plant(station)
+    assert welded.num_positions() == 7 and welded.num_actuators() == 7
+    wc, fc = welded.CreateDefaultContext(), full.CreateDefaultContext()
+    q_arm = np.array([0.3, 0.5, -0.2, -1.2, 0.4, 0.9, 0.1])
+    welded.SetPositions(wc, q_arm)
+    q_hand = station.plant.GetPositions(station.plant.CreateDefaultContext(), station.hand)
+    full.SetPositions(fc, np.r_[q_arm, q_hand])
+    # Same mass, same gravity torques on the arm, same TCP.
+    assert welded.CalcTotalMass(wc) == pytest.approx(full.CalcTotalMass(fc), rel=1e-12)
+    np.testing.assert_allclose(welded.CalcGravityGeneralizedForces(wc),
+                               full.CalcGravityGeneralizedForces(fc)[:7], atol=1e-10)
+    assert welded.GetFrameByName("tcp").CalcPoseInWorld(wc).IsNearlyEqualTo(
+        full.GetFrameByName("tcp").CalcPoseInWorld(fc), 1e-12)
+    np.testing.assert_array_equal(robot_state_permutation(station, hand_joints=False),
+                                  np.eye(14))

@@ -19,7 +19,8 @@ from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams
 from .control import JointHoldController
 from .scenario import Scenario, ScenarioError
 from .validation import check_number
-from .station import Station, add_station, make_robot_plant, robot_state_permutation
+from .station import (Station, add_station, make_robot_plant, robot_instances,
+                      robot_state_permutation)
 
 __all__ = ["BuiltDiagram", "JointHoldParams", "add_joint_hold", "add_meshcat",
            "add_robot_ports", "build_diagram"]
@@ -49,20 +50,23 @@ class BuiltDiagram:
         return context
 
 
-def add_robot_ports(builder: DiagramBuilder, station: Station):
+def add_robot_ports(builder: DiagramBuilder, station: Station, *, hand_joints: bool = True):
     """Adds the glue between a robot controller and the plant's per-instance ports.
 
     Returns ``(state_output, actuation_input)``: the robot state ``[q_arm, q_hand, v_arm,
     v_hand]`` (system ``robot_state``) and the robot actuation ``[u_arm, u_hand]`` (system
     ``robot_actuation``), in the order of :func:`~assistive_drake.station.make_robot_plant`.
+    With ``hand_joints=False``: the arm's state and actuation only (the hand is driven by
+    something else).
     """
     plant = station.plant
-    instances = [i for i in (station.arm, station.hand) if i is not None]
+    instances = robot_instances(station, hand_joints=hand_joints)
     state_sizes = [plant.num_multibody_states(i) for i in instances]
     mux = builder.AddNamedSystem("robot_state_mux", Multiplexer(state_sizes))
     for k, instance in enumerate(instances):
         builder.Connect(plant.get_state_output_port(instance), mux.get_input_port(k))
-    reorder = builder.AddNamedSystem("robot_state", MatrixGain(robot_state_permutation(station)))
+    reorder = builder.AddNamedSystem(
+        "robot_state", MatrixGain(robot_state_permutation(station, hand_joints=hand_joints)))
     builder.Connect(mux.get_output_port(0), reorder.get_input_port())
     demux = builder.AddNamedSystem(
         "robot_actuation", Demultiplexer([plant.num_actuated_dofs(i) for i in instances]))
@@ -102,11 +106,15 @@ class JointHoldParams:
 
 
 def add_joint_hold(builder: DiagramBuilder, station: Station, params: JointHoldParams,
-                   key: str = "systems.hold") -> JointHoldController:
+                   key: str = "systems.hold", *, hold_hand: bool = True) -> JointHoldController:
     """Adds ``hold_controller`` wired to the plant: gravity compensation + damping for the
-    arm, a weak PD that keeps the hand in its default (open) posture."""
+    arm, a weak PD that keeps the hand in its default (open) posture.
+
+    With ``hold_hand=False`` only the arm is held (the hand counts as a rigid payload in the
+    gravity compensation) and the hand's actuation input is left for another controller.
+    """
     scenario = station.scenario
-    robot = make_robot_plant(station)
+    robot = make_robot_plant(station, hand_joints=hold_hand)
     n_arm = station.plant.num_positions(station.arm)
     n = robot.num_positions()
     if len(params.arm_damping) != n_arm:
@@ -116,10 +124,10 @@ def add_joint_hold(builder: DiagramBuilder, station: Station, params: JointHoldP
     kd = np.r_[params.arm_damping, np.full(n - n_arm, params.hand_damping)]
     context = station.plant.CreateDefaultContext()
     q0 = np.concatenate([station.plant.GetPositions(context, i)
-                         for i in (station.arm, station.hand) if i is not None])
+                         for i in robot_instances(station, hand_joints=hold_hand)])
     _check_explicit_gains(robot, q0, kp, kd, scenario, key)
     hold = builder.AddNamedSystem("hold_controller", JointHoldController(robot, kp, kd, q0))
-    state, actuation = add_robot_ports(builder, station)
+    state, actuation = add_robot_ports(builder, station, hand_joints=hold_hand)
     builder.Connect(state, hold.get_input_port_estimated_state())
     builder.Connect(hold.get_output_port_actuation(), actuation)
     return hold

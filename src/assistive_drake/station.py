@@ -22,7 +22,7 @@ from .resources import package_xml
 from .scenario import BOTTLE_FILL_MASS_KG, Scenario, ScenarioError, package_map
 
 __all__ = ["Station", "add_station", "bottle_spatial_inertia", "make_parser",
-           "make_robot_plant", "robot_state_permutation"]
+           "make_robot_plant", "robot_instances", "robot_state_permutation"]
 
 #: Geometry of the 0.5 L bottle model (models/bottle.sdf): radius, height, shell mass.
 BOTTLE_RADIUS_M = 0.036
@@ -119,11 +119,14 @@ def _root_weld(plant: MultibodyPlant, instance: ModelInstanceIndex):
     raise ValueError(f"model instance {plant.GetModelInstanceName(instance)} is not attached")
 
 
-def make_robot_plant(station: Station, *, time_step: float = 0.0) -> MultibodyPlant:
+def make_robot_plant(station: Station, *, hand_joints: bool = True,
+                     time_step: float = 0.0) -> MultibodyPlant:
     """A finalized plant of the arm and (if present) the hand alone, as mounted in the station.
 
     The controller's own model: same files, same mounting pose (so gravity points the same
-    way), arm first then hand, so its state is ``[q_arm, q_hand, v_arm, v_hand]``.
+    way), arm first then hand, so its state is ``[q_arm, q_hand, v_arm, v_hand]``. With
+    ``hand_joints=False`` the hand's joints are welded at the scene's default (open) posture:
+    the hand is one rigid payload on the flange and the plant has the arm's joints only.
     """
     scene = station.plant
     context = scene.CreateDefaultContext()
@@ -150,9 +153,36 @@ def make_robot_plant(station: Station, *, time_step: float = 0.0) -> MultibodyPl
         else:
             parent = robot.GetBodyByName(weld.parent_body().name(), previous).body_frame()
         robot.WeldFrames(parent, child, RigidTransform(X_PC))
+        if instance == station.hand and not hand_joints:
+            _weld_joints(robot, added, scene, context, instance)
         previous = added
     robot.Finalize()
     return robot
+
+
+def _weld_joints(robot: MultibodyPlant, added, scene: MultibodyPlant, scene_context,
+                 instance) -> None:
+    """Replaces every joint of ``added`` by a weld at the scene's default posture."""
+    # (Before Finalize the per-instance index queries are empty: filter the full lists.)
+    for index in robot.GetJointActuatorIndices():
+        if robot.get_joint_actuator(index).model_instance() == added:
+            robot.RemoveJointActuator(robot.get_joint_actuator(index))
+    for index in robot.GetJointIndices():
+        joint = robot.get_joint(index)
+        if joint.model_instance() != added or joint.num_velocities() == 0:
+            continue
+        parent, child = joint.parent_body(), joint.child_body()
+        X_PC = scene.CalcRelativeTransform(
+            scene_context, scene.GetBodyByName(parent.name(), instance).body_frame(),
+            scene.GetBodyByName(child.name(), instance).body_frame())
+        robot.RemoveJoint(joint)
+        robot.WeldFrames(parent.body_frame(), child.body_frame(), X_PC)
+
+
+def robot_instances(station: Station, *, hand_joints: bool = True) -> list:
+    """The model instances whose joints the controller plant has: arm (and hand)."""
+    hand = station.hand if hand_joints else None
+    return [i for i in (station.arm, hand) if i is not None]
 
 
 def _flat_directives(scenario: Scenario):
@@ -160,10 +190,13 @@ def _flat_directives(scenario: Scenario):
         ModelDirectives(directives=scenario.directives), package_map()).directives
 
 
-def robot_state_permutation(station: Station) -> np.ndarray:
-    """P with ``P @ [x_arm; x_hand] = [q_arm, q_hand, v_arm, v_hand]`` (x = [q; v] each)."""
+def robot_state_permutation(station: Station, *, hand_joints: bool = True) -> np.ndarray:
+    """P with ``P @ [x_arm; x_hand] = [q_arm, q_hand, v_arm, v_hand]`` (x = [q; v] each).
+
+    With ``hand_joints=False``: the identity on the arm's state ``[q_arm; v_arm]``.
+    """
     sizes = []
-    for instance in (station.arm, station.hand):
+    for instance in robot_instances(station, hand_joints=hand_joints):
         if instance is not None:
             sizes.append((station.plant.num_positions(instance),
                           station.plant.num_velocities(instance)))
