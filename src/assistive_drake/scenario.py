@@ -74,7 +74,7 @@ class Scenario:
     plant_config: MultibodyPlantConfig = dataclasses.field(
         default_factory=_default_plant_config)
     arm_model: str = "arm7"
-    """Model instance of the arm."""
+    """Model instance of the arm; empty for a scene without an arm."""
     hand_model: str = "hand5"
     """Model instance of the hand mounted on the arm's flange."""
     bottle: BottleConfig = dataclasses.field(default_factory=BottleConfig)

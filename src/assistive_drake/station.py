@@ -36,7 +36,8 @@ class Station:
     scenario: Scenario
     plant: MultibodyPlant
     scene_graph: SceneGraph
-    arm: ModelInstanceIndex
+    arm: ModelInstanceIndex | None
+    """None when the scenario's ``arm_model`` is empty (a scene without an arm)."""
     hand: ModelInstanceIndex | None
     bottle: ModelInstanceIndex | None
 
@@ -81,7 +82,8 @@ def add_station(builder: DiagramBuilder, scenario: Scenario) -> Station:
     plant.Finalize()
     return Station(
         scenario=scenario, plant=plant, scene_graph=scene_graph,
-        arm=_instance(plant, scenario.arm_model, scenario, "arm_model", True),
+        arm=_instance(plant, scenario.arm_model, scenario, "arm_model",
+                      bool(scenario.arm_model)) if scenario.arm_model else None,
         hand=_instance(plant, scenario.hand_model, scenario, "hand_model", False),
         bottle=_instance(plant, scenario.bottle.model_instance, scenario,
                          "bottle.model_instance", False))
