@@ -16,13 +16,18 @@ from matplotlib.figure import Figure
 from pydrake.systems.primitives import Demultiplexer, MatrixGain, Multiplexer
 from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
 
-from .control import JointHoldController
+from .control import (CartesianImpedanceController, CartesianImpedanceParams,
+                      CollisionDetector, CollisionDetectorParams, DesiredPoseIntegrator,
+                      DesiredPoseIntegratorParams, JointHoldController, MomentumObserver,
+                      MomentumObserverParams, TcpKinematics, VirtualEnvironment,
+                      VirtualEnvironmentParams)
 from .scenario import Scenario, ScenarioError
 from .validation import check_number
 from .station import (Station, add_station, make_robot_plant, robot_instances,
                       robot_state_permutation)
 
-__all__ = ["BuiltDiagram", "JointHoldParams", "add_joint_hold", "add_meshcat",
+__all__ = ["BuiltDiagram", "ControlKernel", "ControlKernelParams", "JointHoldParams",
+           "add_control_kernel", "add_hand_hold", "add_joint_hold", "add_meshcat",
            "add_robot_ports", "build_diagram"]
 
 
@@ -150,6 +155,113 @@ def _check_explicit_gains(robot, q0, kp, kd, scenario: Scenario, key: str) -> No
                 f"{scenario.source}: {key}: gains kp={kp[i]:g}, kd={kd[i]:g} of joint "
                 f"{names[i]} are too stiff for its inertia {m[i]:.3g} kg·m² at a {dt:g} s step "
                 f"(need kd·dt/M < 0.5 and kp·dt²/M < 0.5)")
+
+
+@dataclasses.dataclass
+class ControlKernelParams:
+    """Parameters of the soft-robotics control kernel (DLR paper §3.1)."""
+    impedance: CartesianImpedanceParams = dataclasses.field(
+        default_factory=CartesianImpedanceParams)
+    walls: VirtualEnvironmentParams = dataclasses.field(default_factory=VirtualEnvironmentParams)
+    integrator: DesiredPoseIntegratorParams = dataclasses.field(
+        default_factory=DesiredPoseIntegratorParams)
+    observer: MomentumObserverParams = dataclasses.field(default_factory=MomentumObserverParams)
+    detector: CollisionDetectorParams = dataclasses.field(
+        default_factory=CollisionDetectorParams)
+
+    def check(self, where: str, key: str) -> None:
+        for f in dataclasses.fields(self):
+            getattr(self, f.name).check(where, f"{key}.{f.name}")
+
+
+@dataclasses.dataclass
+class ControlKernel:
+    """The kernel's systems; connect ``V_WT_commanded`` (and the hand) yourself."""
+    robot_plant: object
+    tcp: TcpKinematics
+    walls: VirtualEnvironment
+    integrator: DesiredPoseIntegrator
+    impedance: CartesianImpedanceController
+    observer: MomentumObserver
+    detector: CollisionDetector
+
+    @property
+    def V_WT_commanded(self):
+        return self.integrator.get_input_port_V_WT_commanded()
+
+
+def add_control_kernel(builder: DiagramBuilder, station: Station,
+                       params: ControlKernelParams) -> ControlKernel:
+    """Adds the arm's control kernel, wired to the plant's arm ports (DESIGN §4):
+    ``tcp_kinematics``, ``virtual_environment``, ``desired_pose_integrator``,
+    ``cartesian_impedance``, ``momentum_observer``, ``collision_detector``.
+
+    The controller plant is the arm with the hand welded as one body (the hand's joints are
+    left to a hand controller) and a payload body at the TCP.
+    """
+    plant = station.plant
+    robot = make_robot_plant(station, hand_joints=False, payload_frame="tcp")
+    q0 = plant.GetPositions(plant.CreateDefaultContext(), station.arm)
+    state = plant.get_state_output_port(station.arm)
+    tcp = builder.AddNamedSystem("tcp_kinematics", TcpKinematics(robot))
+    walls = builder.AddNamedSystem("virtual_environment",
+                                   VirtualEnvironment(robot, params.walls))
+    integrator = builder.AddNamedSystem("desired_pose_integrator",
+                                        DesiredPoseIntegrator(params.integrator))
+    impedance = builder.AddNamedSystem(
+        "cartesian_impedance", CartesianImpedanceController(robot, params.impedance, q0))
+    observer = builder.AddNamedSystem("momentum_observer",
+                                      MomentumObserver(robot, params.observer))
+    detector = builder.AddNamedSystem("collision_detector",
+                                      CollisionDetector(robot, params.detector))
+    for system in (tcp, walls, impedance, observer, detector):
+        builder.Connect(state, system.get_input_port_estimated_state())
+    builder.Connect(tcp.get_output_port_X_WT(), integrator.get_input_port_X_WT())
+    builder.Connect(walls.get_output_port_wall_wrench(), integrator.get_input_port_wall_wrench())
+    builder.Connect(detector.get_output_port_collision(), integrator.get_input_port_collision())
+    builder.Connect(integrator.get_output_port_X_WT_desired(),
+                    impedance.get_input_port_X_WT_desired())
+    builder.Connect(walls.get_output_port_wall_torque(),
+                    impedance.get_input_port_feedforward_torque())
+    builder.Connect(impedance.get_output_port_actuation(),
+                    plant.get_actuation_input_port(station.arm))
+    builder.Connect(impedance.get_output_port_actuation(), observer.get_input_port_actuation())
+    builder.Connect(observer.get_output_port_external_torque(),
+                    detector.get_input_port_external_torque())
+    return ControlKernel(robot, tcp, walls, integrator, impedance, observer, detector)
+
+
+def add_hand_hold(builder: DiagramBuilder, station: Station, kp: float = 0.5,
+                  kd: float = 0.005) -> JointHoldController:
+    """Adds ``hand_hold``: gravity compensation + joint PD keeping the hand in its default
+    (open) posture, for diagrams whose arm has another controller and whose hand has none.
+
+    The gravity torques of the fingers depend on the arm's pose, so the law runs on the full
+    arm+hand controller plant; only its hand part is connected.
+    """
+    plant = station.plant
+    robot = make_robot_plant(station)
+    n_arm = plant.num_positions(station.arm)
+    n_hand = plant.num_positions(station.hand)
+    q0 = np.concatenate([plant.GetPositions(plant.CreateDefaultContext(), i)
+                         for i in (station.arm, station.hand)])
+    gains = np.r_[np.zeros(n_arm), np.ones(n_hand)]
+    _check_explicit_gains(robot, q0, kp * gains, kd * gains, station.scenario, "hand_hold")
+    hold = builder.AddNamedSystem("hand_hold",
+                                  JointHoldController(robot, kp * gains, kd * gains, q0))
+    mux = builder.AddNamedSystem("hand_hold_state_mux",
+                                 Multiplexer([plant.num_multibody_states(station.arm),
+                                              plant.num_multibody_states(station.hand)]))
+    builder.Connect(plant.get_state_output_port(station.arm), mux.get_input_port(0))
+    builder.Connect(plant.get_state_output_port(station.hand), mux.get_input_port(1))
+    reorder = builder.AddNamedSystem("hand_hold_state",
+                                     MatrixGain(robot_state_permutation(station)))
+    builder.Connect(mux.get_output_port(0), reorder.get_input_port())
+    builder.Connect(reorder.get_output_port(), hold.get_input_port_estimated_state())
+    split = builder.AddNamedSystem("hand_hold_actuation", Demultiplexer([n_arm, n_hand]))
+    builder.Connect(hold.get_output_port_actuation(), split.get_input_port(0))
+    builder.Connect(split.get_output_port(1), plant.get_actuation_input_port(station.hand))
+    return hold
 
 
 def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDiagram:

@@ -121,7 +121,7 @@ def _root_weld(plant: MultibodyPlant, instance: ModelInstanceIndex):
     raise ValueError(f"model instance {plant.GetModelInstanceName(instance)} is not attached")
 
 
-def make_robot_plant(station: Station, *, hand_joints: bool = True,
+def make_robot_plant(station: Station, *, hand_joints: bool = True, payload_frame: str = "",
                      time_step: float = 0.0) -> MultibodyPlant:
     """A finalized plant of the arm and (if present) the hand alone, as mounted in the station.
 
@@ -129,6 +129,8 @@ def make_robot_plant(station: Station, *, hand_joints: bool = True,
     way), arm first then hand, so its state is ``[q_arm, q_hand, v_arm, v_hand]``. With
     ``hand_joints=False`` the hand's joints are welded at the scene's default (open) posture:
     the hand is one rigid payload on the flange and the plant has the arm's joints only.
+    With ``payload_frame`` (e.g. ``"tcp"``) a massless body ``payload`` is welded at that frame:
+    a controller sets its mass in its own context to the load it carries (a grasped bottle).
     """
     scene = station.plant
     context = scene.CreateDefaultContext()
@@ -158,6 +160,10 @@ def make_robot_plant(station: Station, *, hand_joints: bool = True,
         if instance == station.hand and not hand_joints:
             _weld_joints(robot, added, scene, context, instance)
         previous = added
+    if payload_frame:
+        frame = robot.GetFrameByName(payload_frame)
+        body = robot.AddRigidBody("payload", frame.model_instance(), SpatialInertia.Zero())
+        robot.WeldFrames(frame, body.body_frame())
     robot.Finalize()
     return robot
 

@@ -1,0 +1,149 @@
+"""Contact and collision detection with hysteresis, from the external joint torques."""
+
+import dataclasses
+import typing
+
+import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
+from pydrake.math import inv
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from .robot_model import RobotModel
+
+__all__ = ["CollisionDetector", "CollisionDetector_", "CollisionDetectorParams"]
+
+NONE, CONTACT, COLLISION = 0, 1, 2
+
+
+@dataclasses.dataclass
+class CollisionDetectorParams:
+    contact_threshold: list[float] = dataclasses.field(
+        default_factory=lambda: [3.0, 3.0, 2.0, 2.0, 1.0, 0.5, 0.5])
+    """Per-joint |τ_ext| (N·m) above which a contact is reported (level 1)."""
+    collision_factor: float = 4.0
+    """A collision (level 2) is |τ_ext| above this many contact thresholds."""
+    release_ratio: float = 0.6
+    """Hysteresis: a level is left when |τ_ext| falls below this fraction of its threshold."""
+    period: float = 0.001
+    tcp_frame: str = "tcp"
+
+    def check(self, where: str, key: str) -> None:
+        from ..validation import ScenarioError, check_number
+        for i, value in enumerate(self.contact_threshold):
+            check_number(where, f"{key}.contact_threshold[{i}]", value, low=0.0,
+                         low_open=True)
+        check_number(where, f"{key}.collision_factor", self.collision_factor, low=1.0,
+                     low_open=True)
+        check_number(where, f"{key}.period", self.period, low=0.0, low_open=True)
+        if not 0.0 < self.release_ratio < 1.0:
+            raise ScenarioError(f"{where}: {key}.release_ratio: expected a number in (0, 1), "
+                                f"got {self.release_ratio!r}")
+
+
+def _value(x) -> float:
+    return x.value() if isinstance(x, AutoDiffXd) else float(x)
+
+
+@TemplateSystem.define("CollisionDetector_", T_list=[float, AutoDiffXd])
+def CollisionDetector_(T):
+
+    class Impl(LeafSystem_[T]):
+        """Severity levels of contact from the observer's torques, with hysteresis.
+
+        .. pydrake_system::
+
+            name: CollisionDetector
+            input_ports:
+            - estimated_state
+            - external_torque
+            output_ports:
+            - collision
+            - contact
+
+        With ρ = maxᵢ |τ_ext,i| / τ_thr,i: level 1 (*contact*: the reflex stops the arm) when
+        ρ ≥ 1, level 2 (*collision*: the reflex retracts) when ρ ≥ c; a level is left when ρ
+        falls below ``release_ratio`` times its threshold (hysteresis). ``collision`` is the
+        state ``[level, d]`` with d the unit direction of the estimated external force at the
+        TCP, f = (J Jᵀ)⁻¹ J τ_ext (translational part): the way the environment pushes the
+        robot, so retracting along d moves away from the contact. ``contact`` is 1 for level
+        ≥ 1. Updated at 1 kHz.
+        """
+
+        def _construct(self, controller_plant: MultibodyPlant, params=None, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            params = params or CollisionDetectorParams()
+            self._plant_float, self._params = controller_plant, params
+            self._robot = RobotModel(controller_plant, T, params.tcp_frame)
+            n = self._robot.nq
+            if len(params.contact_threshold) != n:
+                raise ValueError(f"CollisionDetector: contact_threshold needs {n} values, "
+                                 f"got {len(params.contact_threshold)}")
+            self._threshold = np.asarray(params.contact_threshold, dtype=float)
+            self._state = self.DeclareVectorInputPort(name="estimated_state", size=2 * n)
+            self._torque = self.DeclareVectorInputPort(name="external_torque", size=n)
+            self._index = self.DeclareDiscreteState(4)
+            self._collision = self.DeclareStateOutputPort(name="collision",
+                                                          state_index=self._index)
+            self._contact = self.DeclareVectorOutputPort(
+                name="contact", size=1, calc=self._calc_contact,
+                prerequisites_of_calc={self.xd_ticket()})
+            self.DeclarePeriodicDiscreteUpdateEvent(
+                period_sec=params.period, offset_sec=0.0, update=self._update)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._plant_float, other._params, converter=converter)
+
+        def get_input_port_estimated_state(self):
+            return self._state
+
+        def get_input_port_external_torque(self):
+            return self._torque
+
+        def get_output_port_collision(self):
+            return self._collision
+
+        def get_output_port_contact(self):
+            return self._contact
+
+        def _calc_contact(self, context, output):
+            level = _value(context.get_discrete_state(self._index).get_value()[0])
+            output.SetFromVector([1.0 if level >= CONTACT else 0.0])
+
+        def _update(self, context, discrete_state):
+            p = self._params
+            tau = np.asarray(self._torque.Eval(context))
+            values = np.array([_value(t) for t in tau])
+            rho = float(np.max(np.abs(values) / self._threshold)) if np.all(
+                np.isfinite(values)) else np.inf
+            state = context.get_discrete_state(self._index).get_value()
+            level = _value(state[0])
+            if rho >= p.collision_factor:
+                level = COLLISION
+            elif level == COLLISION and rho >= p.release_ratio * p.collision_factor:
+                level = COLLISION
+            elif rho >= 1.0:
+                level = CONTACT
+            elif level >= CONTACT and rho >= p.release_ratio:
+                level = CONTACT
+            else:
+                level = NONE
+            direction = state[1:4]
+            if level >= CONTACT and np.all(np.isfinite(values)):
+                robot = self._robot
+                robot.set_state(self._state.Eval(context))
+                J = robot.J_WT()
+                f = (inv(J @ J.T) @ (J @ tau))[3:]
+                norm = np.sqrt(sum(_value(x) ** 2 for x in f))
+                if norm > 1e-9:
+                    direction = f / norm
+            elif level == NONE:
+                direction = state[1:4] * 0.0
+            discrete_state.get_mutable_vector(self._index).SetFromVector(
+                np.concatenate([[state[0] * 0.0 + level], direction]))
+
+    return Impl
+
+
+CollisionDetector = CollisionDetector_[None]

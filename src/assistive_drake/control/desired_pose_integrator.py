@@ -1,0 +1,217 @@
+"""Desired TCP pose from a commanded velocity, shaped at the walls (DLR paper, eqs. 5, 6)."""
+
+import dataclasses
+
+import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
+from pydrake.math import RotationMatrix_, sqrt
+from pydrake.common.eigen_geometry import AngleAxis_
+from pydrake.systems.framework import BasicVector_, LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from .robot_model import pose_from_vector, rotation_error
+
+__all__ = ["DesiredPoseIntegrator", "DesiredPoseIntegrator_", "DesiredPoseIntegratorParams"]
+
+
+@dataclasses.dataclass
+class DesiredPoseIntegratorParams:
+    gain: float = 1.0
+    """k of eq. (5): desired-pose velocity per unit commanded velocity."""
+    speed_limit: float = 0.25
+    """Commands faster than this (m/s) are scaled down to it."""
+    angular_speed_limit: float = 0.6
+    """Same for the angular velocity, rad/s."""
+    max_command: float = 2.0
+    """A linear command above this (m/s) is absurd: treated as zero and counted."""
+    max_angular_command: float = 6.0
+    """An angular command above this (rad/s) is absurd: treated as zero and counted."""
+    max_offset: float = 0.05
+    """x_d stays within this distance (m) of x: a blocked arm does not wind up."""
+    max_angle_offset: float = 0.3
+    """R_d stays within this angle (rad) of R."""
+    retract_speed: float = 0.05
+    """Speed (m/s) of the retract reflex along the estimated contact direction."""
+    retract_distance: float = 0.05
+    """How far (m) the retract reflex moves the desired pose before holding."""
+    period: float = 0.001
+    """Update period (s): the 1 kHz control kernel."""
+
+    def check(self, where: str, key: str) -> None:
+        from ..validation import check_number
+        for f in dataclasses.fields(self):
+            check_number(where, f"{key}.{f.name}", getattr(self, f.name), low=0.0,
+                         low_open=f.name in ("period", "max_offset", "max_angle_offset"))
+
+
+def _value(x) -> float:
+    return x.value() if isinstance(x, AutoDiffXd) else float(x)
+
+
+def _norm(v):
+    return sqrt(v @ v)
+
+
+@TemplateSystem.define("DesiredPoseIntegrator_", T_list=[float, AutoDiffXd])
+def DesiredPoseIntegrator_(T):
+
+    class Impl(LeafSystem_[T]):
+        """Integrates the commanded TCP velocity into the desired pose (eqs. D5, D6).
+
+        .. pydrake_system::
+
+            name: DesiredPoseIntegrator
+            input_ports:
+            - V_WT_commanded
+            - X_WT
+            - wall_wrench
+            - collision
+            output_ports:
+            - X_WT_desired
+            - rejected_inputs
+
+        Every period dt (1 ms), with the commanded velocity V = [ω; v] (world frame)::
+
+            V ← 0 and rejected += 1   if V is not finite or ‖v‖ > v_absurd or ‖ω‖ > ω_absurd
+            v ← v·min(1, v_lim/‖v‖), ω likewise                   (speed limits)
+            v ← v − (v·n) n   if f_V ≠ 0 and f_V·v < 0, n = f_V/‖f_V‖      (eq. 6)
+            p_d ← p_d + k v dt,   R_d ← exp(k ω dt) R_d                        (eq. 5)
+            ‖p_d − p‖ ≤ r_max,  ∠(R_d Rᵀ) ≤ θ_max                  (no wind-up when blocked)
+
+        The printed eq. (6) lacks a velocity factor; this is its meaning: the equilibrium never
+        moves into a wall, motion along the wall stays free. ``collision`` is
+        ``[level, d_x, d_y, d_z]`` from the :class:`CollisionDetector`, d the unit direction
+        of the estimated external force. Level 1 (contact): at its onset the desired pose is
+        set to the measured pose (stop), and commands into the contact (v·d < 0) are dropped
+        — also after the contact ends, until a command moves away from it (v·d > 0).
+        Level 2 (collision): the desired pose retracts along d at the retract speed for the
+        retract distance, then holds; commands are ignored. ``X_WT_desired`` is
+        the state ``[qw, qx, qy, qz, x, y, z]``, set to the measured pose at initialization.
+        """
+
+        def _construct(self, params=None, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            params = params or DesiredPoseIntegratorParams()
+            self._params = params
+            self._command = self.DeclareVectorInputPort(name="V_WT_commanded", size=6)
+            self._pose = self.DeclareVectorInputPort(name="X_WT", size=7)
+            self._wrench = self.DeclareVectorInputPort(name="wall_wrench", size=6)
+            self._collision = self.DeclareVectorInputPort(name="collision", size=4)
+            self._desired_index = self.DeclareDiscreteState(
+                BasicVector_[T]([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]))
+            # [rejected count, reflex latched (0/1), retracted distance, blocked direction (3)]
+            self._book_index = self.DeclareDiscreteState(6)
+            self._desired = self.DeclareStateOutputPort(
+                name="X_WT_desired", state_index=self._desired_index)
+            self._rejected = self.DeclareVectorOutputPort(
+                name="rejected_inputs", size=1, calc=self._calc_rejected,
+                prerequisites_of_calc={self.xd_ticket()})
+            self.DeclareInitializationDiscreteUpdateEvent(update=self._initialize)
+            self.DeclarePeriodicDiscreteUpdateEvent(
+                period_sec=params.period, offset_sec=0.0, update=self._update)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._params, converter=converter)
+
+        def get_input_port_V_WT_commanded(self):
+            return self._command
+
+        def get_input_port_X_WT(self):
+            return self._pose
+
+        def get_input_port_wall_wrench(self):
+            return self._wrench
+
+        def get_input_port_collision(self):
+            return self._collision
+
+        def get_output_port_X_WT_desired(self):
+            return self._desired
+
+        def get_output_port_rejected_inputs(self):
+            return self._rejected
+
+        def _calc_rejected(self, context, output):
+            output.SetFromVector([context.get_discrete_state(self._book_index).get_value()[0]])
+
+        def _initialize(self, context, discrete_state):
+            discrete_state.get_mutable_vector(self._desired_index).SetFromVector(
+                self._pose.Eval(context))
+
+        def _update(self, context, discrete_state):
+            p = self._params
+            dt = p.period
+            book = context.get_discrete_state(self._book_index).get_value().copy()
+            X = pose_from_vector(self._pose.Eval(context), T)
+            X_d = pose_from_vector(
+                context.get_discrete_state(self._desired_index).get_value(), T)
+            command = np.asarray(self._command.Eval(context))
+            values = np.array([_value(c) for c in command])
+            if (not np.all(np.isfinite(values)) or np.linalg.norm(values[3:]) > p.max_command
+                    or np.linalg.norm(values[:3]) > p.max_angular_command):
+                command = np.array([T(0.0)] * 6)  # never integrated: a fresh zero
+                values = np.zeros(6)
+                book[0] += 1.0
+            w, v = command[:3], command[3:]
+            if np.linalg.norm(values[3:]) > p.speed_limit:
+                v = v * (p.speed_limit / _norm(v))
+            if np.linalg.norm(values[:3]) > p.angular_speed_limit:
+                w = w * (p.angular_speed_limit / _norm(w))
+            v, w = p.gain * v, p.gain * w
+
+            collision = self._collision.Eval(context)
+            level = _value(collision[0])
+            direction = np.asarray(collision[1:4])
+            p_d, R_d = X_d.translation(), X_d.rotation()
+            blocked = book[3:6]
+            if level >= 1.0:
+                if book[1] == 0.0:  # onset: stop where the arm is
+                    p_d, R_d = X.translation(), X.rotation()
+                    book[1] = 1.0
+                book[3:6] = blocked = direction
+                if level >= 2.0:
+                    w = w * 0.0
+                    if book[2] < p.retract_distance:
+                        v = direction * p.retract_speed
+                        book[2] += p.retract_speed * dt
+                    else:
+                        v = v * 0.0
+            else:
+                book[1] = book[2] = 0.0
+            if level < 2.0 and _value(blocked @ blocked) > 0.0:
+                # After a contact, commands into it stay blocked until the user moves away.
+                # (The whole command: removing only its component along the estimated
+                # direction would let an estimate a few degrees off creep into the contact.)
+                if _value(v @ blocked) < 0.0:
+                    v, w = v * 0.0, w * 0.0
+                elif level < 1.0 and _value(v @ blocked) > 0.0:
+                    book[3:6] = blocked * 0.0
+
+            f_V = np.asarray(self._wrench.Eval(context))[3:]
+            if _value(f_V @ f_V) > 0.0 and _value(f_V @ v) < 0.0:  # eq. (6)
+                n = f_V / _norm(f_V)
+                v = v - (v @ n) * n
+
+            p_d = p_d + v * dt
+            angle = _norm(w) * dt
+            if _value(angle) > 1e-15:
+                R_d = RotationMatrix_[T](AngleAxis_[T](angle, w / _norm(w))) @ R_d
+            offset = p_d - X.translation()
+            if _value(offset @ offset) > p.max_offset ** 2:
+                p_d = X.translation() + offset * (p.max_offset / _norm(offset))
+            e = rotation_error(R_d, X.rotation())
+            if _value(e @ e) > p.max_angle_offset ** 2:
+                axis = e / _norm(e)
+                R_d = RotationMatrix_[T](AngleAxis_[T](p.max_angle_offset + 0.0 * e[0],
+                                                       axis)) @ X.rotation()
+            quaternion = R_d.ToQuaternion().wxyz()
+            if _value(quaternion[0]) < 0:
+                quaternion = -quaternion
+            discrete_state.get_mutable_vector(self._desired_index).SetFromVector(
+                np.concatenate([quaternion / _norm(quaternion), p_d]))
+            discrete_state.get_mutable_vector(self._book_index).SetFromVector(book)
+
+    return Impl
+
+
+DesiredPoseIntegrator = DesiredPoseIntegrator_[None]

@@ -1,0 +1,196 @@
+"""Virtual workspace walls acting on the TCP (DLR paper, eqs. 3 and 4)."""
+
+import dataclasses
+import typing
+
+import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
+from pydrake.math import sqrt
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from .robot_model import RobotModel
+
+__all__ = ["VirtualEnvironment", "VirtualEnvironment_", "VirtualEnvironmentParams", "Wall",
+           "walls_from_params"]
+
+
+@dataclasses.dataclass
+class VirtualEnvironmentParams:
+    """The workspace: a box, the table plane and a keep-out sphere around the head."""
+    box_min: list[float] = dataclasses.field(default_factory=lambda: [-0.7, -0.5, 0.6])
+    box_max: list[float] = dataclasses.field(default_factory=lambda: [0.8, 0.5, 1.6])
+    box_stiffness: float = 30000.0
+    box_damping: float = 400.0
+    table_z: typing.Optional[float] = None
+    """Height of the table wall (TCP may not go below it); None: no table wall."""
+    table_stiffness: float = 30000.0
+    table_damping: float = 400.0
+    head_center: typing.Optional[list[float]] = None
+    """Centre of the keep-out sphere around the user's head; None: no sphere."""
+    head_radius: float = 0.18
+    head_stiffness: float = 30000.0
+    head_damping: float = 400.0
+    tcp_frame: str = "tcp"
+
+    def check(self, where: str, key: str) -> None:
+        from ..validation import ScenarioError, check_number
+        for name in ("box_min", "box_max") + (("head_center",) if self.head_center else ()):
+            value = getattr(self, name)
+            if len(value) != 3:
+                raise ScenarioError(f"{where}: {key}.{name}: expected 3 numbers, "
+                                    f"got {len(value)}")
+            for i, x in enumerate(value):
+                check_number(where, f"{key}.{name}[{i}]", x)
+        for i in range(3):
+            if not self.box_min[i] < self.box_max[i]:
+                raise ScenarioError(f"{where}: {key}: expected box_min < box_max on every "
+                                    f"axis, got {self.box_min} and {self.box_max}")
+        for name in ("box_stiffness", "box_damping", "table_stiffness", "table_damping",
+                     "head_stiffness", "head_damping"):
+            check_number(where, f"{key}.{name}", getattr(self, name), low=0.0)
+        check_number(where, f"{key}.head_radius", self.head_radius, low=0.0, low_open=True)
+        if self.table_z is not None:
+            check_number(where, f"{key}.table_z", self.table_z)
+
+
+@dataclasses.dataclass(frozen=True)
+class Wall:
+    """A plane (``point``, unit ``normal`` into the allowed side) or a keep-out sphere."""
+    name: str
+    kind: str
+    point: tuple
+    normal: tuple = (0.0, 0.0, 1.0)
+    radius: float = 0.0
+    stiffness: float = 30000.0
+    damping: float = 400.0
+
+    def signed_distance_and_normal(self, p):
+        """(d, n): d > 0 inside the allowed space; n points into it."""
+        c = np.asarray(self.point)
+        if self.kind == "sphere":
+            offset = p - c
+            dist = sqrt(offset @ offset)
+            n = offset / dist if _value(dist) > 1e-9 else np.array([1.0, 0.0, 0.0])
+            return dist - self.radius, n
+        n = np.asarray(self.normal)
+        return n @ (p - c), n
+
+
+def walls_from_params(p: VirtualEnvironmentParams) -> list[Wall]:
+    walls = []
+    for axis, name in enumerate("xyz"):
+        e = np.eye(3)[axis]
+        walls.append(Wall(f"box_{name}_min", "plane", tuple(p.box_min), tuple(e),
+                          stiffness=p.box_stiffness, damping=p.box_damping))
+        walls.append(Wall(f"box_{name}_max", "plane", tuple(p.box_max), tuple(-e),
+                          stiffness=p.box_stiffness, damping=p.box_damping))
+    if p.table_z is not None:
+        walls.append(Wall("table", "plane", (0.0, 0.0, p.table_z), (0.0, 0.0, 1.0),
+                          stiffness=p.table_stiffness, damping=p.table_damping))
+    if p.head_center is not None:
+        walls.append(Wall("head", "sphere", tuple(p.head_center), radius=p.head_radius,
+                          stiffness=p.head_stiffness, damping=p.head_damping))
+    return walls
+
+
+def _value(x) -> float:
+    return x.value() if isinstance(x, AutoDiffXd) else float(x)
+
+
+@TemplateSystem.define("VirtualEnvironment_", T_list=[float, AutoDiffXd])
+def VirtualEnvironment_(T):
+
+    class Impl(LeafSystem_[T]):
+        """Virtual walls: repelling spring–dampers on the TCP (eqs. D3, D4).
+
+        .. pydrake_system::
+
+            name: VirtualEnvironment
+            input_ports:
+            - estimated_state
+            output_ports:
+            - wall_wrench
+            - wall_torque
+            - active_walls
+
+        For each wall i with inward normal n_i and signed distance d_i of the TCP position
+        (d > 0 inside the allowed space), penetration δ_i = max(0, −d_i) and TCP velocity ẋ::
+
+            f_Vi = max(0, K_Vi δ_i − D_Vi ẋ·n_i) n_i   while δ_i > 0, else 0
+            f_V  = Σ f_Vi,      τ_VE = J_vᵀ f_V
+
+        The max(0, ·) keeps the wall unilateral: its damper brakes motion into the wall but
+        never pulls the TCP back in. ``wall_wrench`` is [0, 0, 0, f_V] at the TCP (world
+        frame, rotational part first); ``active_walls`` has a 1 for each penetrated wall (for
+        audio/visual feedback), in the order of :attr:`walls`.
+        """
+
+        def _construct(self, controller_plant: MultibodyPlant, params=None, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            params = params or VirtualEnvironmentParams()
+            self._plant_float, self._params = controller_plant, params
+            self._robot = RobotModel(controller_plant, T, params.tcp_frame)
+            self.walls = walls_from_params(params)
+            n = self._robot.nq
+            self._state = self.DeclareVectorInputPort(name="estimated_state", size=2 * n)
+            self._wrench = self.DeclareVectorOutputPort(
+                name="wall_wrench", size=6, calc=self._calc_wrench)
+            self._torque = self.DeclareVectorOutputPort(
+                name="wall_torque", size=n, calc=self._calc_torque)
+            self._active = self.DeclareVectorOutputPort(
+                name="active_walls", size=len(self.walls), calc=self._calc_active)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._plant_float, other._params, converter=converter)
+
+        def get_input_port_estimated_state(self):
+            return self._state
+
+        def get_output_port_wall_wrench(self):
+            return self._wrench
+
+        def get_output_port_wall_torque(self):
+            return self._torque
+
+        def get_output_port_active_walls(self):
+            return self._active
+
+        def _forces(self, context):
+            """(f_V, J_v, per-wall active flags)."""
+            robot = self._robot
+            x = self._state.Eval(context)
+            robot.set_state(x)
+            p = robot.X_WT().translation()
+            Jv = robot.Jv_point(robot.tcp)
+            xdot = Jv @ x[robot.nq:]
+            f = x[:3] * 0.0  # zeros of the system's scalar type
+            active = []
+            for wall in self.walls:
+                d, n = wall.signed_distance_and_normal(p)
+                if _value(d) < 0.0:
+                    magnitude = wall.stiffness * (-d) - wall.damping * (xdot @ n)
+                    if _value(magnitude) > 0.0:
+                        f = f + magnitude * n
+                    active.append(1.0)
+                else:
+                    active.append(0.0)
+            return f, Jv, active
+
+        def _calc_wrench(self, context, output):
+            f, _, _ = self._forces(context)
+            output.SetFromVector(np.concatenate([f * 0.0, f]))
+
+        def _calc_torque(self, context, output):
+            f, Jv, _ = self._forces(context)
+            output.SetFromVector(self._robot.generalized_to_actuation(Jv.T @ f))
+
+        def _calc_active(self, context, output):
+            _, _, active = self._forces(context)
+            output.SetFromVector(active)
+
+    return Impl
+
+
+VirtualEnvironment = VirtualEnvironment_[None]
