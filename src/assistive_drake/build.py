@@ -27,7 +27,7 @@ from .station import (Station, add_station, make_robot_plant, robot_instances,
                       robot_state_permutation)
 
 __all__ = ["BuiltDiagram", "ControlKernel", "ControlKernelParams", "JointHoldParams",
-           "add_control_kernel", "add_hand_hold", "add_joint_hold", "add_meshcat",
+           "add_control_kernel", "add_hand_hold", "wire_control_kernel", "add_joint_hold", "add_meshcat",
            "add_robot_ports", "build_diagram"]
 
 
@@ -202,7 +202,16 @@ def add_control_kernel(builder: DiagramBuilder, station: Station,
     plant = station.plant
     robot = make_robot_plant(station, hand_joints=False, payload_frame="tcp")
     q0 = plant.GetPositions(plant.CreateDefaultContext(), station.arm)
-    state = plant.get_state_output_port(station.arm)
+    return wire_control_kernel(builder, robot, plant.get_state_output_port(station.arm),
+                               plant.get_actuation_input_port(station.arm), q0, params)
+
+
+def wire_control_kernel(builder: DiagramBuilder, robot, state, actuation, q_nominal,
+                        params: ControlKernelParams) -> ControlKernel:
+    """The wiring of :func:`add_control_kernel` for any arm: ``robot`` is the controller
+    plant, ``state`` the output port of the arm's [q; v], ``actuation`` the input port of its
+    joint torques, ``q_nominal`` the posture whose elbow position the null space keeps."""
+    q0 = q_nominal
     tcp = builder.AddNamedSystem("tcp_kinematics", TcpKinematics(robot))
     walls = builder.AddNamedSystem("virtual_environment",
                                    VirtualEnvironment(robot, params.walls))
@@ -223,8 +232,7 @@ def add_control_kernel(builder: DiagramBuilder, station: Station,
                     impedance.get_input_port_X_WT_desired())
     builder.Connect(walls.get_output_port_wall_torque(),
                     impedance.get_input_port_feedforward_torque())
-    builder.Connect(impedance.get_output_port_actuation(),
-                    plant.get_actuation_input_port(station.arm))
+    builder.Connect(impedance.get_output_port_actuation(), actuation)
     builder.Connect(impedance.get_output_port_actuation(), observer.get_input_port_actuation())
     builder.Connect(observer.get_output_port_external_torque(),
                     detector.get_input_port_external_torque())

@@ -68,7 +68,8 @@ def CollisionDetector_(T):
         state ``[level, d]`` with d the unit direction of the estimated external force at the
         TCP, f = (J Jᵀ)⁻¹ J τ_ext (translational part): the way the environment pushes the
         robot, so retracting along d moves away from the contact. ``contact`` is 1 for level
-        ≥ 1. Updated at 1 kHz.
+        ≥ 1. A non-finite torque estimate (a sensor fault) counts as a contact: the arm
+        stops. Updated at 1 kHz.
         """
 
         def _construct(self, controller_plant: MultibodyPlant, params=None, converter=None):
@@ -108,18 +109,20 @@ def CollisionDetector_(T):
             return self._contact
 
         def _calc_contact(self, context, output):
-            level = _value(context.get_discrete_state(self._index).get_value()[0])
+            level = _value(context.get_discrete_state(self._index).CopyToVector()[0])
             output.SetFromVector([1.0 if level >= CONTACT else 0.0])
 
         def _update(self, context, discrete_state):
             p = self._params
             tau = np.asarray(self._torque.Eval(context))
             values = np.array([_value(t) for t in tau])
-            rho = float(np.max(np.abs(values) / self._threshold)) if np.all(
-                np.isfinite(values)) else np.inf
-            state = context.get_discrete_state(self._index).get_value()
+            finite = bool(np.all(np.isfinite(values)))
+            rho = float(np.max(np.abs(values) / self._threshold)) if finite else 0.0
+            state = context.get_discrete_state(self._index).CopyToVector()
             level = _value(state[0])
-            if rho >= p.collision_factor:
+            if not finite:  # a faulty torque estimate: stop (not retract: no direction)
+                level = max(level, CONTACT)
+            elif rho >= p.collision_factor:
                 level = COLLISION
             elif level == COLLISION and rho >= p.release_ratio * p.collision_factor:
                 level = COLLISION

@@ -86,7 +86,8 @@ def DesiredPoseIntegrator_(T):
         — also after the contact ends, until a command moves away from it (v·d > 0).
         Level 2 (collision): the desired pose retracts along d at the retract speed for the
         retract distance, then holds; commands are ignored. ``X_WT_desired`` is
-        the state ``[qw, qx, qy, qz, x, y, z]``, set to the measured pose at initialization.
+        ``[qw, qx, qy, qz, x, y, z]``, the first part of the state, set to the measured pose at
+        initialization.
         """
 
         def _construct(self, params=None, converter=None):
@@ -97,12 +98,13 @@ def DesiredPoseIntegrator_(T):
             self._pose = self.DeclareVectorInputPort(name="X_WT", size=7)
             self._wrench = self.DeclareVectorInputPort(name="wall_wrench", size=6)
             self._collision = self.DeclareVectorInputPort(name="collision", size=4)
-            self._desired_index = self.DeclareDiscreteState(
-                BasicVector_[T]([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]))
-            # [rejected count, reflex latched (0/1), retracted distance, blocked direction (3)]
-            self._book_index = self.DeclareDiscreteState(6)
-            self._desired = self.DeclareStateOutputPort(
-                name="X_WT_desired", state_index=self._desired_index)
+            # One state group (Linearize needs that): [X_WT_desired (7), rejected count,
+            # reflex latched (0/1), retracted distance, blocked direction (3)].
+            self._index = self.DeclareDiscreteState(
+                BasicVector_[T]([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0] + [0.0] * 6))
+            self._desired = self.DeclareVectorOutputPort(
+                name="X_WT_desired", size=7, calc=self._calc_desired,
+                prerequisites_of_calc={self.xd_ticket()})
             self._rejected = self.DeclareVectorOutputPort(
                 name="rejected_inputs", size=1, calc=self._calc_rejected,
                 prerequisites_of_calc={self.xd_ticket()})
@@ -131,20 +133,24 @@ def DesiredPoseIntegrator_(T):
         def get_output_port_rejected_inputs(self):
             return self._rejected
 
+        def _calc_desired(self, context, output):
+            output.SetFromVector(context.get_discrete_state(self._index).CopyToVector()[:7])
+
         def _calc_rejected(self, context, output):
-            output.SetFromVector([context.get_discrete_state(self._book_index).get_value()[0]])
+            output.SetFromVector([context.get_discrete_state(self._index).CopyToVector()[7]])
 
         def _initialize(self, context, discrete_state):
-            discrete_state.get_mutable_vector(self._desired_index).SetFromVector(
-                self._pose.Eval(context))
+            state = context.get_discrete_state(self._index).CopyToVector()
+            state[:7] = self._pose.Eval(context)
+            discrete_state.get_mutable_vector(self._index).SetFromVector(state)
 
         def _update(self, context, discrete_state):
             p = self._params
             dt = p.period
-            book = context.get_discrete_state(self._book_index).get_value().copy()
+            state = context.get_discrete_state(self._index).CopyToVector()
+            book = state[7:]
             X = pose_from_vector(self._pose.Eval(context), T)
-            X_d = pose_from_vector(
-                context.get_discrete_state(self._desired_index).get_value(), T)
+            X_d = pose_from_vector(state[:7], T)
             command = np.asarray(self._command.Eval(context))
             values = np.array([_value(c) for c in command])
             if (not np.all(np.isfinite(values)) or np.linalg.norm(values[3:]) > p.max_command
@@ -207,9 +213,8 @@ def DesiredPoseIntegrator_(T):
             quaternion = R_d.ToQuaternion().wxyz()
             if _value(quaternion[0]) < 0:
                 quaternion = -quaternion
-            discrete_state.get_mutable_vector(self._desired_index).SetFromVector(
-                np.concatenate([quaternion / _norm(quaternion), p_d]))
-            discrete_state.get_mutable_vector(self._book_index).SetFromVector(book)
+            discrete_state.get_mutable_vector(self._index).SetFromVector(
+                np.concatenate([quaternion / _norm(quaternion), p_d, book]))
 
     return Impl
 

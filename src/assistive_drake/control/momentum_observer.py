@@ -90,7 +90,7 @@ def MomentumObserver_(T):
             return self._external
 
         def _calc_external(self, context, output):
-            output.SetFromVector(context.get_discrete_state(self._index).get_value()[self._n:])
+            output.SetFromVector(context.get_discrete_state(self._index).CopyToVector()[self._n:])
 
         def _momentum(self, x):
             robot = self._robot
@@ -107,7 +107,7 @@ def MomentumObserver_(T):
             robot, n, h = self._robot, self._n, self._params.period
             x = self._state.Eval(context)
             q, v = x[:n], x[n:]
-            s = context.get_discrete_state(self._index).get_value()[:n]
+            s = context.get_discrete_state(self._index).CopyToVector()[:n]
             p = self._momentum(x)
             r = self._params.gain * (p - s)
             g, Cv = robot.gravity(), robot.coriolis()
