@@ -1,4 +1,4 @@
-"""Measures the contact force between two model instances (e.g. hand and table)."""
+"""Measures the contact force between two groups of model instances (robot and table)."""
 
 import numpy as np
 from pydrake.multibody.plant import ContactResults, MultibodyPlant
@@ -9,7 +9,7 @@ __all__ = ["ContactForceMeter"]
 
 
 class ContactForceMeter(LeafSystem):
-    """The magnitude of the total contact force that instance B exerts on instance A.
+    """The magnitude of the total contact force that group B exerts on group A.
 
     .. pydrake_system::
 
@@ -19,15 +19,16 @@ class ContactForceMeter(LeafSystem):
         output_ports:
         - force
 
-    Sums the point-pair and hydroelastic contact forces of every contact between a body of A
-    and a body of B (``contact_results`` of the plant), ``force`` = ‖Σ f‖ in newtons. A
-    measuring instrument for metrics and tests, not a sensor of the robot.
+    Sums the point-pair and hydroelastic contact forces of every contact between a body of
+    group A and a body of group B (lists of model instances; ``contact_results`` of the
+    plant), ``force`` = ‖Σ f‖ in newtons. A measuring instrument for metrics and tests, not
+    a sensor of the robot.
     """
 
-    def __init__(self, plant: MultibodyPlant, scene_graph, instance_a, instance_b):
+    def __init__(self, plant: MultibodyPlant, scene_graph, instances_a, instances_b):
         super().__init__()
-        self._bodies_a = set(int(i) for i in plant.GetBodyIndices(instance_a))
-        self._bodies_b = set(int(i) for i in plant.GetBodyIndices(instance_b))
+        self._bodies_a = {int(i) for m in instances_a for i in plant.GetBodyIndices(m)}
+        self._bodies_b = {int(i) for m in instances_b for i in plant.GetBodyIndices(m)}
         self._plant = plant
         self._inspector = scene_graph.model_inspector()
         self._results = self.DeclareAbstractInputPort(

@@ -7,7 +7,7 @@ __all__ = ["plot_reach"]
 
 
 def plot_reach(t, p, p_d, level, force, segments, walls_params) -> Figure:
-    """TCP position vs desired, the box walls, collision level and hand–table force.
+    """TCP position vs desired, the box walls, collision level and robot–table force.
 
     Args:
         t: (N,) times; p, p_d: (3, N) actual and desired TCP positions; level: (N,)
@@ -32,7 +32,7 @@ def plot_reach(t, p, p_d, level, force, segments, walls_params) -> Figure:
     axes[2].set_yticks([0, 1, 2], ["none", "contact", "collision"])
     axes[2].set_ylabel("reflex")
     axes[3].plot(t, force, color="tab:brown")
-    axes[3].set_ylabel("hand–table [N]")
+    axes[3].set_ylabel("robot–table [N]")
     axes[3].set_xlabel("time [s]")
     for ax in axes:
         ax.grid(True, alpha=0.3)

@@ -138,9 +138,9 @@ def build(scenario: ReachScenario, meshcat: Meshcat | None = None) -> BuiltDiagr
     source = builder.AddNamedSystem("velocity_profile", profile_source(scenario.profile))
     builder.Connect(source.get_output_port_V_WT_commanded(), kernel.V_WT_commanded)
     plant = station.plant
-    meter = builder.AddNamedSystem("hand_table_force", ContactForceMeter(
-        plant, station.scene_graph, plant.GetModelInstanceByName(scenario.hand_model),
-        plant.GetModelInstanceByName("table")))
+    meter = builder.AddNamedSystem("robot_table_force", ContactForceMeter(
+        plant, station.scene_graph, [station.arm, station.hand],
+        [plant.GetModelInstanceByName("table")]))
     builder.Connect(plant.get_contact_results_output_port(), meter.get_input_port_contact_results())
     period = scenario.log_period
     logs = {
