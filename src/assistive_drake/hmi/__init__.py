@@ -1,0 +1,43 @@
+"""Human–machine interfaces: the simulated participant, decoders, input devices.
+
+Every source here has the same two outputs, ``velocity`` (2 or 3, m/s, world frame) and
+``trigger`` (1.0 for the bin in which a trigger fires), so the planner can take any of them:
+:class:`KalmanVelocityDecoder` + :class:`TriggerClassifier` (intracortical BCI),
+:class:`ScriptedHmiSource`, :class:`SwitchHmiSource` (sip-and-puff),
+:class:`FuzzyCommandInterpreter` (voice) and :class:`UdpHmiSource` (network).
+"""
+
+from .calibration import (CalibrationParams, CalibrationResult, SessionLog, axis_correlations,
+                          calibrate, evaluate, run_session)
+from .center_out_closed_loop import ClosedLoopCenterOut, ClosedLoopParams
+from .center_out_open_loop import (CenterOutLayout, OpenLoopCenterOut, OpenLoopParams,
+                                   OpenLoopSchedule)
+from .decoder_file import DecoderFile, load_decoder, save_decoder
+from .error_attenuation import ErrorAttenuation, ErrorAttenuation_
+from .fuzzy_command_interpreter import FuzzyCommandInterpreter, FuzzyParams, VoiceCommand
+from .kalman_model import (KalmanDecoderParams, decode_counts, fit_kalman,
+                           steady_state_covariance)
+from .kalman_velocity_decoder import KalmanVelocityDecoder, KalmanVelocityDecoder_
+from .neural_population import NeuralPopulation, NeuralPopulationParams
+from .participant_intent import ParticipantIntent, ParticipantParams
+from .scripted_hmi_source import ScriptedHmiSource
+from .simulated_participant import SimulatedParticipant, SimulatedParticipantParams
+from .switch_hmi_source import SwitchCommand, SwitchHmiSource, SwitchParams
+from .trigger_classifier import (TriggerClassifier, TriggerModel, TriggerParams, fit_trigger,
+                                 run_trigger, score_triggers)
+from .udp_hmi_source import UdpHmiParams, UdpHmiSource, pack_packet, parse_packet
+
+__all__ = [
+    "CalibrationParams", "CalibrationResult", "CenterOutLayout", "ClosedLoopCenterOut",
+    "ClosedLoopParams", "DecoderFile", "ErrorAttenuation", "ErrorAttenuation_",
+    "FuzzyCommandInterpreter", "FuzzyParams", "KalmanDecoderParams", "KalmanVelocityDecoder",
+    "KalmanVelocityDecoder_", "NeuralPopulation", "NeuralPopulationParams",
+    "OpenLoopCenterOut", "OpenLoopParams", "OpenLoopSchedule", "ParticipantIntent",
+    "ParticipantParams", "ScriptedHmiSource", "SessionLog", "SimulatedParticipant",
+    "SimulatedParticipantParams", "SwitchCommand", "SwitchHmiSource", "SwitchParams",
+    "TriggerClassifier", "TriggerModel", "TriggerParams", "UdpHmiParams", "UdpHmiSource",
+    "VoiceCommand", "axis_correlations", "calibrate", "decode_counts", "evaluate",
+    "fit_kalman", "fit_trigger", "load_decoder", "pack_packet", "parse_packet",
+    "run_session", "run_trigger", "save_decoder", "score_triggers",
+    "steady_state_covariance",
+]
