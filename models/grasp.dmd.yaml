@@ -1,0 +1,48 @@
+# The grasp scene: table, arm7 on the table edge with hand5 on its flange, and the 7.2 cm bottle
+# standing on the table (the drinking scene's layout, without the glass and the user).
+# World frame: origin on the floor below the table's centre, z up.
+directives:
+- add_model:
+    name: table
+    file: package://assistive_drake/table.sdf
+- add_weld:
+    parent: world
+    child: table::table_link
+
+- add_frame:
+    name: arm_mount
+    X_PF:
+      base_frame: table::top_center
+      translation: [0.30, -0.36, 0.0]
+      rotation: !Rpy {deg: [0.0, 0.0, 90.0]}
+- add_model:
+    name: arm7
+    file: package://assistive_drake/arm7.sdf
+    # The drinking scene's ready pose; the grasp scenario replaces it by the pre-grasp pose
+    # that inverse kinematics finds for the requested offset.
+    default_joint_positions:
+      joint1: [0.264]
+      joint2: [1.084]
+      joint3: [0.637]
+      joint4: [-1.885]
+      joint5: [-0.182]
+      joint6: [-1.051]
+      joint7: [2.572]
+- add_weld:
+    parent: arm_mount
+    child: arm7::base
+
+- add_model:
+    name: hand5
+    file: package://assistive_drake/hand5.sdf
+- add_weld:
+    parent: arm7::flange
+    child: hand5::mount
+
+- add_model:
+    name: bottle
+    file: package://assistive_drake/bottle.sdf
+    default_free_body_pose:
+      bottle_link:
+        base_frame: table::top_center
+        translation: [-0.30, 0.22, 0.0]

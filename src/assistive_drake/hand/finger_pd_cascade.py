@@ -1,0 +1,180 @@
+"""Finger joint control: outer joint-position PD cascaded with an inner joint-torque PD."""
+
+# No `from __future__ import annotations`: yaml_load_typed reads FingerPdCascadeParams' types.
+
+import dataclasses
+import typing
+
+import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from ..validation import check_number
+
+__all__ = ["FingerPdCascade", "FingerPdCascadeParams", "FingerPdCascade_"]
+
+_PHALANGES = ("abduction", "proximal", "distal")
+
+
+@dataclasses.dataclass
+class FingerPdCascadeParams:
+    """Gains of :class:`FingerPdCascade`, per phalanx joint, the same for every finger; the
+    thumb's position gains are scaled by ``thumb_gain_scale`` (it opposes four fingers)."""
+    kp: typing.List[float] = dataclasses.field(default_factory=lambda: [1.0, 0.5, 0.25])
+    """K_P of the (abduction, proximal, distal) joints, N·m/rad."""
+    kd: typing.List[float] = dataclasses.field(default_factory=lambda: [0.02, 0.012, 0.002])
+    """K_D of the (abduction, proximal, distal) joints, N·m·s/rad."""
+    thumb_gain_scale: float = 4.0
+    """Factor on the thumb's K_P and K_D."""
+    k_t: float = 1.0
+    """K_T, proportional gain of the torque loop (dimensionless)."""
+    k_j: float = 0.0005
+    """K_J, derivative gain of the torque loop, s."""
+    period: float = 0.001
+    """Update period, s (the 1 kHz control kernel)."""
+
+    def check(self, where: str, key: str) -> None:
+        for name in ("kp", "kd"):
+            values = getattr(self, name)
+            if len(values) != 3:
+                from ..validation import ScenarioError
+                raise ScenarioError(f"{where}: {key}.{name}: expected 3 numbers (abduction, "
+                                    f"proximal, distal), got {len(values)}")
+            for i, v in enumerate(values):
+                check_number(where, f"{key}.{name}[{i}]", v, low=0.0)
+        check_number(where, f"{key}.thumb_gain_scale", self.thumb_gain_scale, low=0.0,
+                     low_open=True)
+        check_number(where, f"{key}.k_t", self.k_t, low=0.0)
+        check_number(where, f"{key}.k_j", self.k_j, low=0.0)
+        check_number(where, f"{key}.period", self.period, low=0.0, low_open=True, high=0.1)
+
+    def per_joint(self, joint_names) -> tuple[np.ndarray, np.ndarray]:
+        """(K_P, K_D) per joint for joints named ``<finger>_<abduction|proximal|distal>``."""
+        kp, kd = [], []
+        for name in joint_names:
+            finger, _, phalanx = name.rpartition("_")
+            if phalanx not in _PHALANGES:
+                raise ValueError(f"FingerPdCascadeParams: joint {name!r} is not named "
+                                 f"<finger>_<abduction|proximal|distal>")
+            i = _PHALANGES.index(phalanx)
+            scale = self.thumb_gain_scale if finger == "thumb" else 1.0
+            kp.append(scale * self.kp[i])
+            kd.append(scale * self.kd[i])
+        return np.array(kp), np.array(kd)
+
+
+@TemplateSystem.define("FingerPdCascade_", T_list=[float, AutoDiffXd])
+def FingerPdCascade_(T):
+
+    class Impl(LeafSystem_[T]):
+        """Joint-position PD cascaded with a joint-torque PD, per finger joint, at 1 kHz.
+
+        .. pydrake_system::
+
+            name: FingerPdCascade
+            input_ports:
+            - estimated_state
+            - desired_position
+            - measured_torque
+            output_ports:
+            - commanded_torque
+            - desired_torque
+
+        Vogel et al. (IJRR 2015) §3.1, eqs. (8) and (9), with the error convention of
+        DESIGN.md §5.2 (a stiff spring toward q_fd, a torque loop that tracks τ_fd)::
+
+            τ_fd = K_P (q_fd − q_f) − K_D q̇_f                         (D8)
+            τ_fm = τ_fd + K_T (τ_fd − τ_f) − K_J τ̇_f                  (D9)
+            τ̇_f[k] ≈ (τ_f[k] − τ_f[k−1]) / h
+
+        K_P, K_D diagonal (per joint), K_T, K_J scalars, τ_f the measured joint torque
+        (:class:`~assistive_drake.hand.FingerTorqueSensor`), h the period. Sampled at the
+        kernel period: the commands computed from the inputs at step k are held as state and
+        output from step k+1 (``commanded_torque`` = τ_fm, ``desired_torque`` = τ_fd), so the
+        output goes through the drive (:class:`~assistive_drake.hand.FingerJointDrive`) to the
+        plant without an algebraic loop. The state is [τ_fm, τ_f[k−1], τ_fd].
+
+        In free motion the sensor reads τ_f ≈ 0 and the loop scales the position PD by
+        (1 + K_T); in contact at rest it drives the transmitted torque to τ_fd, so the finger
+        is a spring of stiffness K_P toward q_fd whatever the drive does, and the force it
+        applies is set by where q_fd lies beyond the contact (the hand driver's job).
+
+        Args:
+            kp, kd: K_P, K_D per joint (N·m/rad, N·m·s/rad, >= 0).
+            k_t: K_T (>= 0).
+            k_j: K_J (s, >= 0).
+            period: h (s).
+        """
+
+        def _construct(self, kp, kd, k_t: float = 1.0, k_j: float = 0.0,
+                       period: float = 0.001, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            kp, kd = (np.asarray(x, dtype=float).reshape(-1) for x in (kp, kd))
+            n = kp.size
+            if n == 0 or kd.shape != (n,):
+                raise ValueError(f"FingerPdCascade: kp and kd must be the same length >= 1, "
+                                 f"got {kp.size} and {kd.size}")
+            for name, x in (("kp", kp), ("kd", kd), ("k_t", np.array([k_t])),
+                            ("k_j", np.array([k_j]))):
+                if not np.all(np.isfinite(x)) or np.any(x < 0):
+                    raise ValueError(f"FingerPdCascade: {name} must be finite and >= 0")
+            if not (np.isfinite(period) and period > 0):
+                raise ValueError(f"FingerPdCascade: period must be > 0 s, got {period}")
+            self._kp, self._kd = kp, kd
+            self._k_t, self._k_j, self._h = float(k_t), float(k_j), float(period)
+            self._state = self.DeclareVectorInputPort(name="estimated_state", size=2 * n)
+            self._q_desired = self.DeclareVectorInputPort(name="desired_position", size=n)
+            self._tau_measured = self.DeclareVectorInputPort(name="measured_torque", size=n)
+            self._g_command = self.DeclareDiscreteState(n)
+            self._g_previous = self.DeclareDiscreteState(n)
+            self._g_desired = self.DeclareDiscreteState(n)
+            self.DeclarePeriodicDiscreteUpdateEvent(
+                period_sec=self._h, offset_sec=0.0, update=self._update)
+            self._command = self.DeclareStateOutputPort(
+                name="commanded_torque", state_index=self._g_command)
+            self._desired = self.DeclareStateOutputPort(
+                name="desired_torque", state_index=self._g_desired)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._kp, other._kd, other._k_t, other._k_j, other._h,
+                            converter=converter)
+
+        def get_input_port_estimated_state(self):
+            return self._state
+
+        def get_input_port_desired_position(self):
+            return self._q_desired
+
+        def get_input_port_measured_torque(self):
+            return self._tau_measured
+
+        def get_output_port_commanded_torque(self):
+            return self._command
+
+        def get_output_port_desired_torque(self):
+            return self._desired
+
+        @property
+        def gains(self):
+            """(K_P, K_D, K_T, K_J, h)."""
+            return self._kp.copy(), self._kd.copy(), self._k_t, self._k_j, self._h
+
+        def _update(self, context, discrete_state):
+            x = self._state.Eval(context)
+            n = self._kp.size
+            q, v = x[:n], x[n:]
+            q_fd = self._q_desired.Eval(context)
+            tau_f = self._tau_measured.Eval(context)
+            tau_prev = context.get_discrete_state(self._g_previous).value()
+            tau_fd = self._kp * (q_fd - q) - self._kd * v
+            tau_dot = (tau_f - tau_prev) / self._h
+            tau_fm = tau_fd + self._k_t * (tau_fd - tau_f) - self._k_j * tau_dot
+            discrete_state.get_mutable_vector(self._g_command).SetFromVector(tau_fm)
+            discrete_state.get_mutable_vector(self._g_previous).SetFromVector(tau_f)
+            discrete_state.get_mutable_vector(self._g_desired).SetFromVector(tau_fd)
+
+    return Impl
+
+
+FingerPdCascade = FingerPdCascade_[None]

@@ -1,0 +1,241 @@
+"""The friction-cone grasp check: is the grasp valid, from the finger joint torques alone?"""
+
+# No `from __future__ import annotations`: yaml_load_typed reads FrictionConeGraspCheckParams.
+
+import dataclasses
+import enum
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from ..validation import check_number
+from .hand_kinematics import FINGERS, HandKinematics
+
+__all__ = ["FrictionConeGraspCheck", "FrictionConeGraspCheckParams", "GraspState"]
+
+
+class GraspState(enum.IntEnum):
+    """The four contact situations of Vogel et al. 2015, Fig. 4."""
+    NO_CONTACT = 0
+    """(a) approaching, no contact established."""
+    VALID = 1
+    """(b) valid grasp: the object is enclosed, the forces lie in their friction cones."""
+    NOT_ENCLOSED = 2
+    """(c) in contact but not enclosed: the object may tilt or slip."""
+    PUSHED_OUT = 3
+    """(d) the interaction forces push the object out of the hand."""
+
+    @property
+    def label(self) -> str:
+        """``no_contact``, ``valid``, ``not_enclosed`` or ``pushed_out``."""
+        return self.name.lower()
+
+
+@dataclasses.dataclass
+class FrictionConeGraspCheckParams:
+    """Thresholds of :class:`FrictionConeGraspCheck` (see its docstring for how the defaults
+    were chosen)."""
+    gamma_lim_deg: float = 30.0
+    """γ_lim: largest angle between the estimated and the desired fingertip force, deg."""
+    f_lim_low: float = -1.0
+    """f_lim_low: lowest f̃ = ‖f_ext‖ − ‖f_fd‖ of a valid finger, N (below: too little force
+    to hold the object, it may slip)."""
+    f_lim_high: float = 1.5
+    """f_lim_high: highest f̃ of a valid finger, N (above: the object presses harder than
+    planned, it is not where it should be)."""
+    contact_force: float = 0.4
+    """A finger is in contact when ‖f_ext‖ exceeds this, N (well above the sensor noise)."""
+    push_out_force: float = 0.5
+    """PUSHED_OUT when the fingers' estimated forces on the object add up to more than this
+    along the palm's outward normal (+z, the approach axis), N."""
+    filter_time_constant: float = 0.01
+    """First-order low-pass on the measured torques, s."""
+    regularization: float = 0.002
+    """λ of the damped least-squares J_f^{-T} (m): (J Jᵀ + λ² I)⁻¹ J τ, so a stretched,
+    singular finger gives a bounded estimate."""
+    period: float = 0.001
+    """Period of the torque filter, s (the 1 kHz control kernel)."""
+    estimate_period: float = 0.005
+    """Period of the force estimate and the classification, s (a multiple of ``period``;
+    the planner reads the grasp state at 100 Hz)."""
+
+    def check(self, where: str, key: str) -> None:
+        check_number(where, f"{key}.gamma_lim_deg", self.gamma_lim_deg, low=0.0,
+                     low_open=True, high=180.0)
+        check_number(where, f"{key}.f_lim_low", self.f_lim_low)
+        check_number(where, f"{key}.f_lim_high", self.f_lim_high, low=self.f_lim_low,
+                     low_open=True)
+        check_number(where, f"{key}.contact_force", self.contact_force, low=0.0,
+                     low_open=True)
+        check_number(where, f"{key}.push_out_force", self.push_out_force, low=0.0)
+        check_number(where, f"{key}.filter_time_constant", self.filter_time_constant,
+                     low=0.0)
+        check_number(where, f"{key}.regularization", self.regularization, low=0.0)
+        check_number(where, f"{key}.period", self.period, low=0.0, low_open=True, high=0.1)
+        check_number(where, f"{key}.estimate_period", self.estimate_period, low=self.period,
+                     high=0.1)
+
+
+class FrictionConeGraspCheck(LeafSystem):
+    """Grasp validity from the finger joint torques (Vogel et al. 2015 §3.1, eqs. 10, 11).
+
+    .. pydrake_system::
+
+        name: FrictionConeGraspCheck
+        input_ports:
+        - estimated_state
+        - measured_torque
+        - desired_force
+        output_ports:
+        - grasp_state
+        - contact_force
+        - force_angle
+        - force_error
+
+    Per finger f, with J_f the 3×3 Jacobian of its fingertip point w.r.t. its three joints
+    (palm frame, :class:`HandKinematics`) at the current posture q_f, the estimated force the
+    finger applies to the object (point contact, quasi-static, finger mass compensated)::
+
+        f_ext = J_f^{-T} τ_f    ((J Jᵀ + λ² I)⁻¹ J τ_f, damped least squares)
+        γ̃ = arccos(f_ext · f_fd / (‖f_ext‖ ‖f_fd‖))                       (D10)
+        f̃ = ‖f_ext‖ − ‖f_fd‖                                               (D11)
+
+    with τ_f the measured joint torques (low-pass filtered) and f_fd the desired fingertip
+    force from the :class:`HandDriver`. A finger's force is valid when γ̃ < γ_lim and
+    f_lim_low < f̃ < f_lim_high: it lies in the cone around the planned force. The grasp state
+    (:class:`GraspState`, the four situations of the paper's Fig. 4):
+
+    * NO_CONTACT: no finger has ‖f_ext‖ > ``contact_force``;
+    * VALID: *every* finger (thumb and the four opposing fingers) is in contact and valid —
+      the object is between the fingers and enclosed as planned (force closure);
+    * PUSHED_OUT: otherwise, if the fingers' forces on the object add up to an outward push
+      Σ f_ext · ẑ > ``push_out_force`` (ẑ: the palm's approach axis, pointing out of the hand);
+    * NOT_ENCLOSED: otherwise (contact, but the object is not where the plan put it).
+
+    VALID needs all five fingers to push in their planned directions, the thumb against the
+    four others, so the check never reports it for an object that is not between the fingers.
+
+    Why the torques tell the situations apart: the cascade makes each finger a spring K_P
+    toward q_fd, and the driver puts q_fd just beyond the planned contact posture, so at rest
+    τ_f = K_P (q_fd − q_stop): the estimated force depends only on where the object stopped the
+    finger. On the planned object f_ext = f_fd; further out (fingertips on the object's near
+    side) the force turns outward; no object, no force.
+
+    All outputs are discrete state, updated every ``period``: ``grasp_state`` (1: the
+    GraspState value), ``contact_force`` (15: f_ext per finger, palm frame), ``force_angle``
+    (5: γ̃ in rad, π where a finger has no force or no desired force) and ``force_error``
+    (5: f̃ in N).
+
+    Args:
+        kinematics: the hand's :class:`HandKinematics`.
+        params: :class:`FrictionConeGraspCheckParams`.
+    """
+
+    def __init__(self, kinematics: HandKinematics, params: FrictionConeGraspCheckParams = None):
+        super().__init__()
+        params = FrictionConeGraspCheckParams() if params is None else params
+        if not (np.isfinite(params.period) and params.period > 0):
+            raise ValueError("FrictionConeGraspCheck: period must be > 0 s")
+        if not params.f_lim_low < params.f_lim_high:
+            raise ValueError("FrictionConeGraspCheck: f_lim_low must be < f_lim_high")
+        if not (0 < params.gamma_lim_deg <= 180):
+            raise ValueError("FrictionConeGraspCheck: gamma_lim_deg must be in (0, 180]")
+        self._kin, self._params = kinematics, params
+        self._context = kinematics.plant.CreateDefaultContext()
+        self._finger_v = np.stack([kinematics.finger_v[f] for f in FINGERS])
+        self._decimation = max(1, int(round(params.estimate_period / params.period)))
+        n, m = kinematics.num_joints, len(FINGERS)
+        tc = params.filter_time_constant
+        self._beta = 1.0 if tc == 0 else 1.0 - np.exp(-params.period / tc)
+        self._state = self.DeclareVectorInputPort(name="estimated_state", size=2 * n)
+        self._tau = self.DeclareVectorInputPort(name="measured_torque", size=n)
+        self._f_desired = self.DeclareVectorInputPort(name="desired_force", size=3 * m)
+        self._g_filter = self.DeclareDiscreteState(n)
+        self._g_state = self.DeclareDiscreteState(1)
+        self._g_force = self.DeclareDiscreteState(3 * m)
+        self._g_angle = self.DeclareDiscreteState(np.full(m, np.pi))
+        self._g_error = self.DeclareDiscreteState(m)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=params.period, offset_sec=0.0, update=self._update)
+        self._out_state = self.DeclareStateOutputPort(name="grasp_state",
+                                                      state_index=self._g_state)
+        self._out_force = self.DeclareStateOutputPort(name="contact_force",
+                                                      state_index=self._g_force)
+        self._out_angle = self.DeclareStateOutputPort(name="force_angle",
+                                                      state_index=self._g_angle)
+        self._out_error = self.DeclareStateOutputPort(name="force_error",
+                                                      state_index=self._g_error)
+
+    def get_input_port_estimated_state(self):
+        return self._state
+
+    def get_input_port_measured_torque(self):
+        return self._tau
+
+    def get_input_port_desired_force(self):
+        return self._f_desired
+
+    def get_output_port_grasp_state(self):
+        return self._out_state
+
+    def get_output_port_contact_force(self):
+        return self._out_force
+
+    def get_output_port_force_angle(self):
+        return self._out_angle
+
+    def get_output_port_force_error(self):
+        return self._out_error
+
+    @property
+    def params(self) -> FrictionConeGraspCheckParams:
+        return self._params
+
+    def estimate_forces(self, q, tau) -> np.ndarray:
+        """f_ext (5 × 3, palm frame) from hand posture ``q`` and joint torques ``tau``."""
+        J = self._kin.tip_jacobians(np.asarray(q, dtype=float), self._context)
+        Js = np.stack([J[f] for f in FINGERS])                       # (5, 3, 3)
+        t = np.asarray(tau, dtype=float)[self._finger_v][..., None]  # (5, 3, 1)
+        lam2 = self._params.regularization ** 2
+        A = Js @ np.swapaxes(Js, 1, 2) + lam2 * np.eye(3)
+        return np.linalg.solve(A, Js @ t)[..., 0]
+
+    def classify(self, f_ext: np.ndarray, f_fd: np.ndarray):
+        """(GraspState, γ̃ per finger, f̃ per finger) from f_ext and f_fd (5 × 3 each)."""
+        p = self._params
+        norm_ext = np.linalg.norm(f_ext, axis=1)
+        norm_fd = np.linalg.norm(f_fd, axis=1)
+        gamma = np.full(len(FINGERS), np.pi)
+        both = (norm_ext > 0) & (norm_fd > 0)
+        cosine = np.einsum("ij,ij->i", f_ext[both], f_fd[both]) / (norm_ext[both] * norm_fd[both])
+        gamma[both] = np.arccos(np.clip(cosine, -1.0, 1.0))
+        f_tilde = norm_ext - norm_fd
+        contact = norm_ext > p.contact_force
+        if not np.any(contact):
+            return GraspState.NO_CONTACT, gamma, f_tilde
+        valid = (contact & (gamma < np.radians(p.gamma_lim_deg))
+                 & (f_tilde > p.f_lim_low) & (f_tilde < p.f_lim_high))
+        if np.all(valid):
+            return GraspState.VALID, gamma, f_tilde
+        outward = float(np.sum(f_ext[contact, 2]))
+        if outward > p.push_out_force:
+            return GraspState.PUSHED_OUT, gamma, f_tilde
+        return GraspState.NOT_ENCLOSED, gamma, f_tilde
+
+    def _update(self, context, discrete_state):
+        n = self._kin.num_joints
+        tau = self._tau.Eval(context)
+        filtered = context.get_discrete_state(self._g_filter).value()
+        filtered = filtered + self._beta * (tau - filtered)
+        discrete_state.get_mutable_vector(self._g_filter).SetFromVector(filtered)
+        k = int(round(context.get_time() / self._params.period))
+        if k % self._decimation:
+            return  # the other groups keep their values
+        q = self._state.Eval(context)[:n]
+        f_ext = self.estimate_forces(q, filtered)
+        f_fd = np.asarray(self._f_desired.Eval(context)).reshape(len(FINGERS), 3)
+        state, gamma, f_tilde = self.classify(f_ext, f_fd)
+        discrete_state.get_mutable_vector(self._g_state).SetFromVector([float(state)])
+        discrete_state.get_mutable_vector(self._g_force).SetFromVector(f_ext.reshape(-1))
+        discrete_state.get_mutable_vector(self._g_angle).SetFromVector(gamma)
+        discrete_state.get_mutable_vector(self._g_error).SetFromVector(f_tilde)
