@@ -18,14 +18,18 @@ class ContactForceMeter(LeafSystem):
         - contact_results
         output_ports:
         - force
+        - peak_force
 
     Sums the point-pair and hydroelastic contact forces of every contact between a body of
     group A and a body of group B (lists of model instances; ``contact_results`` of the
-    plant), ``force`` = ‖Σ f‖ in newtons. A measuring instrument for metrics and tests, not
-    a sensor of the robot.
+    plant), ``force`` = ‖Σ f‖ in newtons, sampled every ``period`` (default 1 ms, in the same
+    update pass as the plant, so reading the contact results costs nothing extra), and the
+    largest value so far, ``peak_force``. A measuring instrument for metrics and tests, not a
+    sensor of the robot.
     """
 
-    def __init__(self, plant: MultibodyPlant, scene_graph, instances_a, instances_b):
+    def __init__(self, plant: MultibodyPlant, scene_graph, instances_a, instances_b,
+                 period: float = 0.001):
         super().__init__()
         self._bodies_a = {int(i) for m in instances_a for i in plant.GetBodyIndices(m)}
         self._bodies_b = {int(i) for m in instances_b for i in plant.GetBodyIndices(m)}
@@ -33,13 +37,31 @@ class ContactForceMeter(LeafSystem):
         self._inspector = scene_graph.model_inspector()
         self._results = self.DeclareAbstractInputPort(
             name="contact_results", model_value=AbstractValue.Make(ContactResults()))
-        self._force = self.DeclareVectorOutputPort(name="force", size=1, calc=self._calc)
+        self._index = self.DeclareDiscreteState(2)  # [force, peak force]
+        self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period, offset_sec=0.0,
+                                                update=self._update)
+        self._force = self.DeclareVectorOutputPort(
+            name="force", size=1, prerequisites_of_calc={self.xd_ticket()},
+            calc=lambda context, out: out.SetFromVector(
+                context.get_discrete_state(self._index).value()[:1]))
+        self._peak = self.DeclareVectorOutputPort(
+            name="peak_force", size=1, prerequisites_of_calc={self.xd_ticket()},
+            calc=lambda context, out: out.SetFromVector(
+                context.get_discrete_state(self._index).value()[1:]))
 
     def get_input_port_contact_results(self):
         return self._results
 
     def get_output_port_force(self):
         return self._force
+
+    def get_output_port_peak_force(self):
+        return self._peak
+
+    def _update(self, context, discrete_state):
+        force = self._measure(context)
+        peak = max(force, context.get_discrete_state(self._index).value()[1])
+        discrete_state.get_mutable_vector(self._index).SetFromVector([force, peak])
 
     def _sign(self, body_a: int, body_b: int) -> float:
         """+1 if the pair is (A, B), -1 if (B, A), 0 otherwise."""
@@ -49,7 +71,7 @@ class ContactForceMeter(LeafSystem):
             return -1.0
         return 0.0
 
-    def _calc(self, context, output):
+    def _measure(self, context) -> float:
         results = self._results.Eval(context)
         total = np.zeros(3)
         for i in range(results.num_point_pair_contacts()):
@@ -64,7 +86,7 @@ class ContactForceMeter(LeafSystem):
             b = int(self._body_of(surface.id_N()))
             # F_Ac_W() is the force on the body of geometry M.
             total += self._sign(a, b) * info.F_Ac_W().translational()
-        output.SetFromVector([np.linalg.norm(total)])
+        return float(np.linalg.norm(total))
 
     def _body_of(self, geometry_id):
         return self._plant.GetBodyFromFrameId(self._inspector.GetFrameId(geometry_id)).index()

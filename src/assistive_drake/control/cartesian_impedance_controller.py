@@ -9,7 +9,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from .robot_model import RobotModel, pose_from_vector, rotation_error
+from .robot_model import RobotModel, quaternion_error
 
 __all__ = ["CartesianImpedanceController", "CartesianImpedanceController_",
            "CartesianImpedanceParams"]
@@ -139,9 +139,10 @@ def CartesianImpedanceController_(T):
             robot.set_state(x)
             robot.set_payload_mass(context.get_numeric_parameter(self._payload_index)[0])
             X = robot.X_WT()
-            X_d = pose_from_vector(self._desired.Eval(context), T)
-            error = np.concatenate([rotation_error(X_d.rotation(), X.rotation()),
-                                    X_d.translation() - X.translation()])
+            desired = self._desired.Eval(context)
+            q_d = desired[:4] / sqrt(desired[:4] @ desired[:4])
+            error = np.concatenate([quaternion_error(q_d, X.rotation().ToQuaternion().wxyz()),
+                                    desired[4:7] - X.translation()])
             J = robot.J_WT()
             M = robot.mass_matrix()
             M_inv = inv(M)
@@ -159,8 +160,24 @@ def CartesianImpedanceController_(T):
                 tau = tau + N @ (Je.T @ f_e)
             return robot.generalized_to_actuation(tau)
 
-        def _calc_actuation(self, context, output):
+        def _memo_torque(self, context):
+            """_torque, computed once per distinct inputs and parameter (Drake evaluates the
+            actuation twice per step: for the plant and for the observer). The law is
+            stateless, so equal inputs give equal torques."""
+            if T != float:
+                return self._torque(context)
+            key = b"".join(np.asarray(port.Eval(context)).tobytes() for port in
+                           (self._state, self._desired, self._feedforward)) + \
+                context.get_numeric_parameter(self._payload_index).value().tobytes()
+            memo = getattr(self, "_memo", None)
+            if memo is not None and memo[0] == key:
+                return memo[1]
             tau = self._torque(context)
+            self._memo = (key, tau)
+            return tau
+
+        def _calc_actuation(self, context, output):
+            tau = self._memo_torque(context)
             limits = self._robot.effort_limits
             # t·0 ± lim keeps the scalar type (AutoDiffXd) of a clipped entry.
             clipped = [t * 0.0 + lim if t > lim else (t * 0.0 - lim if t < -lim else t)
@@ -168,7 +185,7 @@ def CartesianImpedanceController_(T):
             output.SetFromVector(np.array(clipped))
 
         def _calc_limited(self, context, output):
-            tau = self._torque(context)
+            tau = self._memo_torque(context)
             hit = any(abs(float(t.value() if isinstance(t, AutoDiffXd) else t)) > lim
                       for t, lim in zip(tau, self._robot.effort_limits))
             output.SetFromVector([1.0 if hit else 0.0])

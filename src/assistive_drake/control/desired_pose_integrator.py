@@ -4,12 +4,11 @@ import dataclasses
 
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
-from pydrake.math import RotationMatrix_, sqrt
-from pydrake.common.eigen_geometry import AngleAxis_
+from pydrake.math import sqrt
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from .robot_model import pose_from_vector, rotation_error
+from .robot_model import quaternion_error, quaternion_exp, quaternion_multiply
 
 __all__ = ["DesiredPoseIntegrator", "DesiredPoseIntegrator_", "DesiredPoseIntegratorParams"]
 
@@ -149,8 +148,9 @@ def DesiredPoseIntegrator_(T):
             dt = p.period
             state = context.get_discrete_state(self._index).CopyToVector()
             book = state[7:]
-            X = pose_from_vector(self._pose.Eval(context), T)
-            X_d = pose_from_vector(state[:7], T)
+            pose = self._pose.Eval(context)
+            q, x = pose[:4], pose[4:7]
+            q_d, p_d = state[:4], state[4:7]
             command = np.asarray(self._command.Eval(context))
             values = np.array([_value(c) for c in command])
             if (not np.all(np.isfinite(values)) or np.linalg.norm(values[3:]) > p.max_command
@@ -168,11 +168,10 @@ def DesiredPoseIntegrator_(T):
             collision = self._collision.Eval(context)
             level = _value(collision[0])
             direction = np.asarray(collision[1:4])
-            p_d, R_d = X_d.translation(), X_d.rotation()
             blocked = book[3:6]
             if level >= 1.0:
                 if book[1] == 0.0:  # onset: stop where the arm is
-                    p_d, R_d = X.translation(), X.rotation()
+                    q_d, p_d = q, x
                     book[1] = 1.0
                 book[3:6] = blocked = direction
                 if level >= 2.0:
@@ -199,22 +198,17 @@ def DesiredPoseIntegrator_(T):
                 v = v - (v @ n) * n
 
             p_d = p_d + v * dt
-            angle = _norm(w) * dt
-            if _value(angle) > 1e-15:
-                R_d = RotationMatrix_[T](AngleAxis_[T](angle, w / _norm(w))) @ R_d
-            offset = p_d - X.translation()
+            q_d = quaternion_multiply(quaternion_exp(w * dt), q_d)
+            offset = p_d - x
             if _value(offset @ offset) > p.max_offset ** 2:
-                p_d = X.translation() + offset * (p.max_offset / _norm(offset))
-            e = rotation_error(R_d, X.rotation())
+                p_d = x + offset * (p.max_offset / _norm(offset))
+            e = quaternion_error(q_d, q)
             if _value(e @ e) > p.max_angle_offset ** 2:
-                axis = e / _norm(e)
-                R_d = RotationMatrix_[T](AngleAxis_[T](p.max_angle_offset + 0.0 * e[0],
-                                                       axis)) @ X.rotation()
-            quaternion = R_d.ToQuaternion().wxyz()
-            if _value(quaternion[0]) < 0:
-                quaternion = -quaternion
+                q_d = quaternion_multiply(quaternion_exp(e * (p.max_angle_offset / _norm(e))), q)
+            if _value(q_d[0]) < 0:
+                q_d = -q_d
             discrete_state.get_mutable_vector(self._index).SetFromVector(
-                np.concatenate([quaternion / _norm(quaternion), p_d, book]))
+                np.concatenate([q_d / _norm(q_d), p_d, book]))
 
     return Impl
 

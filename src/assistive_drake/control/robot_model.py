@@ -12,12 +12,12 @@ order: unit quaternion, then position) and spatial velocities as ``[ω; v]`` (ro
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.common.eigen_geometry import Quaternion_
-from pydrake.math import RigidTransform_, RotationMatrix_, atan2, sqrt
+from pydrake.math import RigidTransform_, atan2, cos, sin, sqrt
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
-__all__ = ["RobotModel", "pose_vector", "pose_from_vector", "rotation_vector",
-           "rotation_error"]
+__all__ = ["RobotModel", "pose_vector", "pose_from_vector", "quaternion_error",
+           "quaternion_exp", "quaternion_multiply", "rotation_vector", "rotation_error"]
 
 
 def pose_vector(X) -> np.ndarray:
@@ -49,6 +49,33 @@ def rotation_vector(wxyz) -> np.ndarray:
         return 2.0 * v / w
     s = sqrt(s2)
     return (2.0 * atan2(s, w) / s) * v
+
+
+def quaternion_multiply(a, b) -> np.ndarray:
+    """Hamilton product a ⊗ b of [w, x, y, z] quaternions (any scalar type)."""
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    # Written out: np.cross costs ~0.1 ms per call on 3-vectors, too much at 1 kHz.
+    return np.array([aw * bw - ax * bx - ay * by - az * bz,
+                     aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw])
+
+
+def quaternion_exp(rotvec) -> np.ndarray:
+    """The unit quaternion of the rotation vector θ·axis, smooth through θ = 0."""
+    rotvec = np.asarray(rotvec)
+    t2 = rotvec @ rotvec
+    if _value(t2) < 1e-18:
+        return np.concatenate([[1.0 - t2 / 8.0], 0.5 * rotvec])
+    t = sqrt(t2)
+    return np.concatenate([[cos(t / 2)], (sin(t / 2) / t) * rotvec])
+
+
+def quaternion_error(q_desired, q) -> np.ndarray:
+    """Rotation vector (world frame) that turns q into q_desired: log(q_d ⊗ q*)."""
+    conjugate = np.concatenate([[q[0]], -np.asarray(q[1:])])
+    return rotation_vector(quaternion_multiply(q_desired, conjugate))
 
 
 def rotation_error(R_desired, R) -> np.ndarray:

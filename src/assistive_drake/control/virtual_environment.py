@@ -158,7 +158,17 @@ def VirtualEnvironment_(T):
             return self._active
 
         def _forces(self, context):
-            """(f_V, J_v, per-wall active flags)."""
+            """(f_V, J_v, per-wall active flags), once per distinct state (three outputs
+            share it; the law is stateless)."""
+            if T != float:
+                return self._compute(context)
+            key = self._state.Eval(context).tobytes()
+            memo = getattr(self, "_memo", None)
+            if memo is None or memo[0] != key:
+                self._memo = memo = (key, self._compute(context))
+            return memo[1]
+
+        def _compute(self, context):
             robot = self._robot
             x = self._state.Eval(context)
             robot.set_state(x)

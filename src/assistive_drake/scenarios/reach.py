@@ -99,7 +99,9 @@ def _metrics(built: BuiltDiagram, logs: dict, kernel_params: ControlKernelParams
             "wall_penetration_m": penetration,
             "contact_detected": bool(detected.size),
             "contact_detected_s": float(t[detected[0]]) if detected.size else None,
-            "peak_contact_force_N": float(logs["force_1ms"].FindLog(final).data().max()),
+            "peak_contact_force_N": float(
+                built.meter.get_output_port_peak_force().Eval(
+                    built.meter.GetMyContextFromRoot(final))[0]),
         }
         if detected.size:
             after = t >= t[detected[0]] + 0.5
@@ -150,7 +152,6 @@ def build(scenario: ReachScenario, meshcat: Meshcat | None = None) -> BuiltDiagr
         "collision": LogVectorOutput(kernel.detector.get_output_port_collision(), builder,
                                      period),
         "force": LogVectorOutput(meter.get_output_port_force(), builder, period),
-        "force_1ms": LogVectorOutput(meter.get_output_port_force(), builder, 0.001),
     }
     for name, log in logs.items():
         log.set_name(f"{name}_log")
@@ -159,7 +160,7 @@ def build(scenario: ReachScenario, meshcat: Meshcat | None = None) -> BuiltDiagr
     diagram.set_name(scenario.name or "reach")
     built = BuiltDiagram(diagram=diagram, station=station, scenario=scenario, meshcat=meshcat,
                          visualizer=visualizer)
-    built.kernel = kernel
+    built.kernel, built.meter = kernel, meter
     built.metrics = _metrics(built, logs, scenario.kernel)
     built.figure = _figure(built, logs)
     return built
