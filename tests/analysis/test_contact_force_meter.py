@@ -1,0 +1,42 @@
+"""ContactForceMeter: a resting bottle presses on the table with its weight."""
+
+import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from assistive_drake.analysis.contact_force_meter import ContactForceMeter
+from assistive_drake.build import add_joint_hold
+from assistive_drake.scenarios.drinking import DrinkingSystems
+from assistive_drake.scenario import BOTTLE_FILL_MASS_KG
+from assistive_drake.station import add_station
+
+
+@pytest.mark.parametrize("fill", ["half", "full"])
+def test_resting_bottle_weighs_on_the_table(drinking, fill):
+    builder = DiagramBuilder()
+    scenario = type(drinking)(**{**drinking.__dict__})
+    scenario.bottle = type(drinking.bottle)(model_instance="bottle", fill=fill)
+    station = add_station(builder, scenario)
+    add_joint_hold(builder, station, DrinkingSystems().hold)
+    plant = station.plant
+    table, bottle = (plant.GetModelInstanceByName(n) for n in ("table", "bottle"))
+    meters = [builder.AddNamedSystem(name, ContactForceMeter(plant, station.scene_graph, a, b))
+              for name, a, b in (("bottle_on_table", [bottle], [table]),
+                                 ("table_under_bottle", [table], [bottle]),
+                                 ("arm_on_table", [station.arm], [table]))]
+    for meter in meters:
+        assert meter.get_input_port_contact_results().get_name() == "contact_results"
+        assert meter.get_output_port_force().get_name() == "force"
+        builder.Connect(plant.get_contact_results_output_port(),
+                        meter.get_input_port_contact_results())
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    station.set_default_parameters(plant.GetMyMutableContextFromRoot(context))
+    Simulator(diagram, context).AdvanceTo(0.5)
+    force = [m.get_output_port_force().Eval(m.GetMyContextFromRoot(context))[0] for m in meters]
+    weight = BOTTLE_FILL_MASS_KG[fill] * 9.81
+    assert force[0] == pytest.approx(weight, rel=0.02)
+    assert force[1] == pytest.approx(force[0], rel=1e-12)  # action = reaction
+    assert force[2] == 0.0
+    peak = meters[0].get_output_port_peak_force().Eval(meters[0].GetMyContextFromRoot(context))
+    assert peak[0] >= force[0]
