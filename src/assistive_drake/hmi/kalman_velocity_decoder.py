@@ -40,8 +40,8 @@ def KalmanVelocityDecoder_(T):
                            Riccati equation (:func:`~assistive_drake.hmi.steady_state_covariance`)
 
         The full filter uses the information form (the same gain K = P⁻Hᵀ(HP⁻Hᵀ + Q)⁻¹, but
-        dims×dims inverses instead of an N×N one). State: ξ (``dims``) and, for the full
-        filter, P (dims², row-major); ξ₀ = 0, P₀ = ``P0`` (default 0: the participant starts at
+        dims×dims inverses instead of an N×N one). State: one discrete group, ξ (``dims``)
+        followed, for the full filter, by P (dims², row-major); ξ₀ = 0, P₀ = ``P0`` (default 0: the participant starts at
         rest). The output ``velocity`` (dims: x, y[, z], m/s) is the state, so it is the
         estimate from the counts read one bin earlier.
 
@@ -69,13 +69,18 @@ def KalmanVelocityDecoder_(T):
                 self._F = params.A - self._K @ params.H @ params.A
             self._counts = self.DeclareVectorInputPort(name="spike_counts",
                                                        size=params.n_units)
-            self._xi_state = self.DeclareDiscreteState(d)
-            if not self._steady:
-                self._P_state = self.DeclareDiscreteState(P0.reshape(-1))
+            # One discrete group (what Linearize needs): ξ, then P row-major (full filter).
+            self._state = self.DeclareDiscreteState(
+                np.zeros(d) if self._steady else np.concatenate([np.zeros(d), P0.reshape(-1)]))
             self.DeclarePeriodicDiscreteUpdateEvent(
                 period_sec=params.bin_s, offset_sec=0.0, update=self._update)
-            self._velocity = self.DeclareStateOutputPort(name="velocity",
-                                                         state_index=self._xi_state)
+            if self._steady:
+                self._velocity = self.DeclareStateOutputPort(name="velocity",
+                                                             state_index=self._state)
+            else:
+                self._velocity = self.DeclareVectorOutputPort(
+                    name="velocity", size=d, calc=self._calc_velocity,
+                    prerequisites_of_calc={self.xd_ticket()})
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._params, other._steady, other._P0, converter=converter)
@@ -94,17 +99,21 @@ def KalmanVelocityDecoder_(T):
         def get_output_port_velocity(self):
             return self._velocity
 
+        def _calc_velocity(self, context, output):
+            x = context.get_discrete_state(self._state).CopyToVector()
+            output.SetFromVector(x[:self._params.dims])
+
         def _update(self, context, discrete_state):
             counts = self._counts.Eval(context)
-            xi = context.get_discrete_state(self._xi_state).get_value()
+            x = context.get_discrete_state(self._state).CopyToVector()
+            d = self._params.dims
             if self._steady:
-                xi = steady_state_step(self._params, self._F, self._K, xi, counts)
+                x = steady_state_step(self._params, self._F, self._K, x, counts)
             else:
-                d = self._params.dims
-                P = context.get_discrete_state(self._P_state).get_value().reshape(d, d)
-                xi, P = kalman_step(self._params, self._info, xi, P, counts, inv=self._inv)
-                discrete_state.get_mutable_vector(self._P_state).SetFromVector(P.reshape(-1))
-            discrete_state.get_mutable_vector(self._xi_state).SetFromVector(xi)
+                xi, P = kalman_step(self._params, self._info, x[:d], x[d:].reshape(d, d),
+                                    counts, inv=self._inv)
+                x = np.concatenate([xi, P.reshape(-1)])
+            discrete_state.get_mutable_vector(self._state).SetFromVector(x)
 
     return Impl
 

@@ -39,8 +39,8 @@ class TriggerParams:
 
 @dataclasses.dataclass(frozen=True)
 class TriggerModel:
-    """A fitted two-class LDA: posterior = 1 / (1 + exp(−(coef·f + intercept))), f the
-    windowed rates (Hz) — exactly scikit-learn's ``predict_proba`` for two classes."""
+    """A fitted two-class LDA: posterior = σ(coef·f + intercept) (σ the logistic function),
+    f the windowed rates (Hz) — scikit-learn's ``predict_proba`` for two classes."""
     coef: np.ndarray
     intercept: float
     params: TriggerParams
@@ -61,19 +61,30 @@ class TriggerModel:
     def posterior(self, features) -> np.ndarray:
         """p for one feature vector (N,) or for every row of (K, N) (row by row, so that the
         arithmetic is the system's, bit for bit)."""
+        from scipy.special import expit
         f = np.asarray(features, dtype=float)
-        if f.ndim == 1:
-            return 1.0 / (1.0 + np.exp(-(f @ self.coef + self.intercept)))
-        return np.array([1.0 / (1.0 + np.exp(-(row @ self.coef + self.intercept)))
-                         for row in f])
+        with np.errstate(invalid="ignore", over="ignore"):
+            if f.ndim == 1:
+                return expit(f @ self.coef + self.intercept)
+            return np.array([expit(row @ self.coef + self.intercept) for row in f])
+
+
+_MAX_COUNT = 1e6
+
+
+def _clean_counts(counts):
+    """Counts as the classifier reads them: rounded, in [0, 1e6], non-finite → 0."""
+    z = np.asarray(counts, dtype=float)
+    return np.where(np.isfinite(z), np.clip(np.round(z), 0.0, _MAX_COUNT), 0.0)
 
 
 def trigger_features(counts, params: TriggerParams) -> np.ndarray:
     """(K, N) mean rate (Hz) over the trailing window of every bin (zeros before bin 0).
 
-    Counts are integers, so these sums are exact and equal to the system's (any order).
+    Counts are read as integers in [0, 1e6] (non-finite as 0), so these sums are exact and
+    equal to the system's (any order of summation).
     """
-    Z = np.asarray(counts, dtype=float)
+    Z = _clean_counts(counts)
     w = params.bins(params.window_s)
     padded = np.vstack([np.zeros((w - 1, Z.shape[1])), Z])
     c = np.cumsum(padded, axis=0)
@@ -200,7 +211,8 @@ class TriggerClassifier(LeafSystem):
     DESIGN.md §5.3). The trigger fires when p ≥ ``threshold`` for ``debounce_s`` of
     consecutive bins and no firing happened in the last ``refractory_s``. ``trigger`` is 1.0
     for the one bin in which it fires (consumers act on its rising edge), else 0.0;
-    ``trigger_posterior`` is p. Nothing fires before a full window has been seen.
+    ``trigger_posterior`` is p. Nothing fires before a full window has been seen. Counts are
+    read rounded, clipped to [0, 10⁶], non-finite ones as 0.
     """
 
     def __init__(self, model: TriggerModel):
@@ -246,7 +258,7 @@ class TriggerClassifier(LeafSystem):
                                    context.get_discrete_state(self._counter_state).get_value())
         buffer = context.get_discrete_state(self._buffer_state).get_value().reshape(
             self._window, n).copy()
-        buffer[seen % self._window] = np.round(self._counts.Eval(context))
+        buffer[seen % self._window] = _clean_counts(self._counts.Eval(context))
         features = buffer.sum(axis=0) / (self._window * p.bin_s)
         posterior = float(self._model.posterior(features))
         fire, above, refractory = trigger_step(
