@@ -23,7 +23,7 @@ class GripperDriveParams:
     servo force is clamped to the actuator's effort limit, 20 N for ``gripper2``)."""
     finger_kd: float = 20.0
     """Damping of each finger's position servo, N·s/m."""
-    max_speed: float = 0.05
+    max_speed: float = 0.02
     """Largest closing/opening speed of the position command, m/s."""
     period: float = 0.001
     """Update period, s (the 1 kHz kernel)."""

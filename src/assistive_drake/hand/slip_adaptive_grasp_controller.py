@@ -24,17 +24,17 @@ class SlipAdaptiveGraspParams:
     Units: v in m/s, forces in N, μ dimensionless (the friction force of the whole grasp is
     μ·F_a, so for two pads μ = 2μ_c), κ in N/m (Ḟ_a = κ v_g).
     """
-    k1: float = 30.0
+    k1: float = 10.0
     """Slip-velocity feedback in the desired force, N·s/m (F_d = μ̂⁻¹(Ŵ + k₁v))."""
     k2: float = 40.0
     """Force-error feedback, 1/s."""
-    gamma1: float = 1000.0
+    gamma1: float = 2000.0
     """Weight adaptation Ŵ̇ = γ₁ v, N/m."""
-    gamma2: float = 100.0
+    gamma2: float = 20.0
     """Friction adaptation μ̂̇ = −γ₂ μ̂⁻¹(Ŵ + k₁v) v, 1/(N·m)."""
-    gamma3: float = 1.0e4
+    gamma3: float = 100.0
     """Stiffness adaptation κ̂̇ = γ₃ κ̂⁻¹ (v − k₂F_e + Yθ̂ + Ḟ_dm) F_e."""
-    gamma4: float = 10.0
+    gamma4: float = 1.0
     """Adaptation of θ = [W/m, μ/m]: θ̂̇ = −γ₄ Yᵀ F_e."""
     initial_force_N: float = 1.05
     """F_d at rest with the initial estimates, Ŵ(0)/μ̂(0): the initial grasp force (the paper's

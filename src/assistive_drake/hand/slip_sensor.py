@@ -22,7 +22,11 @@ __all__ = ["SlipSensor", "SlipSensorParams"]
 class SlipSensorParams:
     """Parameters of :class:`SlipSensor`."""
     finger_frame: str = "left_pad"
-    """Frame at the centre of the pad face (in the gripper's model instance)."""
+    """Frame at the centre of the pad face (in the gripper's model instance); its body's
+    joint is the finger's slide joint."""
+    contact_threshold_N: float = 0.05
+    """The sensor sits in the pad: it reads 0 (no slip) while the pad presses on nothing,
+    i.e. its finger's normal force is below this, N."""
     deadband: float = 5.0e-4
     """Resolution, m/s: readings within ±deadband read 0 and larger ones are reduced by it
     (a dead zone). It must exceed the creep of a held object in Drake's regularised friction
@@ -39,7 +43,8 @@ class SlipSensorParams:
     """Sampling period, s (the 1 kHz kernel)."""
 
     def check(self, where: str, key: str) -> None:
-        for name in ("deadband", "noise_std", "dropout_rate", "dropout_duration_s"):
+        for name in ("deadband", "noise_std", "dropout_rate", "dropout_duration_s",
+                     "contact_threshold_N"):
             check_number(where, f"{key}.{name}", getattr(self, name), low=0.0)
         check_number(where, f"{key}.period", self.period, low=0.0, low_open=True, high=0.1)
         for i, window in enumerate(self.dropout_windows):
@@ -60,6 +65,7 @@ class SlipSensor(LeafSystem):
         input_ports:
         - body_poses
         - body_spatial_velocities
+        - generalized_contact_forces
         output_ports:
         - slip_velocity
         - true_slip_velocity
@@ -69,7 +75,10 @@ class SlipSensor(LeafSystem):
         v = ĝ · (v_W,OP − v_W,P)          (v_W,OP: the object's material point at P)
         v_meas[k+1] = dz(v[k] + n[k]),    dz(x) = sign(x)·max(|x| − d, 0),  n ~ N(0, σ²)
 
-    positive when the object slides down out of the fingers. ``slip_velocity`` is NaN during
+    positive when the object slides down out of the fingers. The sensor is in the pad: it
+    reads 0 while the pad's normal force F = −τ_c[finger joint] (from the gripper instance's
+    ``generalized_contact_forces``) is below ``contact_threshold_N``, since there is then no
+    surface under it to track. ``slip_velocity`` is NaN during
     a dropout (scheduled windows, or random ones starting with probability rate·period per
     sample); ``true_slip_velocity`` is v without noise, dead zone or dropouts (for analysis).
     Both are held one period (state outputs). The randomness of sample k comes from
@@ -88,7 +97,8 @@ class SlipSensor(LeafSystem):
                  params: SlipSensorParams = None, seed: int = 0):
         super().__init__()
         params = SlipSensorParams() if params is None else params
-        for name in ("deadband", "noise_std", "dropout_rate", "dropout_duration_s", "period"):
+        for name in ("deadband", "noise_std", "dropout_rate", "dropout_duration_s", "period",
+                     "contact_threshold_N"):
             value = getattr(params, name)
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"SlipSensor: {name} must be a finite number >= 0, "
@@ -108,6 +118,15 @@ class SlipSensor(LeafSystem):
         self._finger = int(frame.body().index())
         self._X_BP = frame.GetFixedPoseInBodyFrame()
         self._object = int(object_body.index())
+        joints = [plant.get_joint(j) for j in plant.GetJointIndices(model_instance)
+                  if plant.get_joint(j).child_body().index() == frame.body().index()
+                  and plant.get_joint(j).num_velocities() == 1]
+        if not joints:
+            raise ValueError(f"SlipSensor: the body of '{params.finger_frame}' has no "
+                             f"one-dof joint (the finger's slide)")
+        order = plant.GetVelocitiesFromArray(model_instance,
+                                             np.arange(plant.num_velocities(), dtype=float))
+        self._joint_index = int(np.flatnonzero(order == joints[0].velocity_start())[0])
         self._params, self._seed = params, int(seed)
         self._dropout_samples = max(1, int(round(params.dropout_duration_s / params.period)))
         self._poses = self.DeclareAbstractInputPort(
@@ -115,6 +134,8 @@ class SlipSensor(LeafSystem):
         self._velocities = self.DeclareAbstractInputPort(
             name="body_spatial_velocities",
             model_value=AbstractValue.Make([SpatialVelocity()]))
+        self._contact = self.DeclareVectorInputPort(
+            name="generalized_contact_forces", size=plant.num_velocities(model_instance))
         measured = self.DeclareDiscreteState(1)
         true = self.DeclareDiscreteState(1)
         self._remaining = self.DeclareDiscreteState(1)  # samples left in a random dropout
@@ -132,6 +153,9 @@ class SlipSensor(LeafSystem):
 
     def get_input_port_body_spatial_velocities(self):
         return self._velocities
+
+    def get_input_port_generalized_contact_forces(self):
+        return self._contact
 
     def get_output_port_slip_velocity(self):
         return self._slip
@@ -175,7 +199,8 @@ class SlipSensor(LeafSystem):
             dropout = False
         if any(t0 <= t < t1 for t0, t1 in p.dropout_windows):
             dropout = True
-        measured = math.nan if dropout else self.dead_zone(v + noise)
+        touching = -self._contact.Eval(context)[self._joint_index] >= p.contact_threshold_N
+        measured = (math.nan if dropout else self.dead_zone(v + noise) if touching else 0.0)
         discrete_state.get_mutable_vector(0).SetAtIndex(0, measured)
         discrete_state.get_mutable_vector(1).SetAtIndex(0, v)
         discrete_state.get_mutable_vector(2).SetAtIndex(0, float(remaining))
