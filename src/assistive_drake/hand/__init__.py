@@ -16,3 +16,22 @@ __all__ = [
     "FrictionConeGraspCheck", "FrictionConeGraspCheckParams", "GraspState", "HandDriver",
     "HandDriverParams", "HandKinematics", "HandMode",
 ]
+
+# The parallel gripper's slip-adaptive grasp (UCF-MANUS; scenarios/slip.py).
+from .finger_force_sensor import FingerForceSensor, FingerForceSensorParams
+from .gripper_drive import GripperDrive, GripperDrive_, GripperDriveParams
+from .gripper_force_controller import (GripperForceController, GripperForceController_,
+                                       GripperForceParams)
+from .slip_adaptive_grasp_controller import (SlipAdaptiveGraspController,
+                                             SlipAdaptiveGraspController_,
+                                             SlipAdaptiveGraspParams)
+from .slip_ideal_object import SlipIdealObject, SlipIdealObject_, SlipIdealObjectParams
+from .slip_sensor import SlipSensor, SlipSensorParams
+
+__all__ += [
+    "FingerForceSensor", "FingerForceSensorParams", "GripperDrive", "GripperDriveParams",
+    "GripperDrive_", "GripperForceController", "GripperForceController_", "GripperForceParams",
+    "SlipAdaptiveGraspController", "SlipAdaptiveGraspController_", "SlipAdaptiveGraspParams",
+    "SlipIdealObject", "SlipIdealObjectParams", "SlipIdealObject_", "SlipSensor",
+    "SlipSensorParams",
+]
