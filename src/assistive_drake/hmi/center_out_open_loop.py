@@ -133,6 +133,8 @@ class OpenLoopSchedule:
     def at(self, t: float):
         """(p_WT, p_WG goal, cue, velocity, phase, target) of the robot at time t."""
         starts = [s.t0 for s in self.segments]
+        # A tolerance, so that the bin times k·bin_s fall on the right side of a boundary.
+        t = float(t) + 1e-9
         j = int(np.searchsorted(starts, t, side="right")) - 1
         seg = self.segments[min(max(j, 0), len(self.segments) - 1)]
         a, b = np.asarray(seg.start), np.asarray(seg.end)

@@ -77,11 +77,17 @@ def _per_bin_dynamics(A_L: np.ndarray, W_L: np.ndarray, L: int):
     Σ_{j<L} Aʲ W Aʲᵀ = W_L (solved as a linear system in vec W)."""
     if L == 1:
         return A_L, W_L
+    # The principal root of a real matrix is real unless an eigenvalue is on (−∞, 0].
     eig = np.linalg.eigvals(A_L)
-    if np.any(np.abs(eig.imag) > 1e-9) or np.any(eig.real <= 0):
-        raise ValueError(f"fit_kalman: the {L}-bin transition has eigenvalues {eig} (need "
-                         "real > 0 to take its root): use a smaller step_bins")
-    A = np.real(scipy.linalg.fractional_matrix_power(A_L, 1.0 / L))
+    if np.any((np.abs(eig.imag) <= 1e-12 * max(1.0, np.abs(eig).max())) & (eig.real <= 0)):
+        raise ValueError(f"fit_kalman: the {L}-bin transition has eigenvalues {eig} (one "
+                         "on the negative real axis has no real root): use a smaller "
+                         "step_bins")
+    root = scipy.linalg.fractional_matrix_power(A_L, 1.0 / L)
+    if np.abs(np.imag(root)).max() > 1e-9 * max(1.0, np.abs(root).max()):
+        raise ValueError(f"fit_kalman: no real {L}-th root of the transition: use a smaller "
+                         "step_bins")
+    A = np.real(root)
     d = A.shape[0]
     S = sum(np.kron(np.linalg.matrix_power(A, j), np.linalg.matrix_power(A, j))
             for j in range(L))
