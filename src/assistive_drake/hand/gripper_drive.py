@@ -106,7 +106,7 @@ def GripperDrive_(T):
         def _update(self, context, discrete_state):
             h, vmax = self._p.period, self._p.max_speed
             n = self._q0.size
-            x = context.get_discrete_state(0).get_value()
+            x = context.get_discrete_state(0).CopyToVector()
             v = self._v_g.Eval(context)[0]
             value = v.value() if isinstance(v, AutoDiffXd) else float(v)
             if not math.isfinite(value):

@@ -283,13 +283,13 @@ def SlipAdaptiveGraspController_(T):
         def estimates(self, context) -> np.ndarray:
             """[Ŵ, μ̂, κ̂, θ̂₁, θ̂₂] in ``context``."""
             if self.is_discrete():
-                return context.get_discrete_state(self._state).get_value()[:NUM_ESTIMATES]
+                return context.get_discrete_state(self._state).CopyToVector()[:NUM_ESTIMATES]
             return context.get_continuous_state_vector().CopyToVector()
 
         # Calculations ----------------------------------------------------------------------
         def _calc_from_state(self, index):
             def calc(context, output):
-                output.SetAtIndex(0, context.get_discrete_state(self._state).get_value()[index])
+                output.SetAtIndex(0, context.get_discrete_state(self._state).GetAtIndex(index))
             return calc
 
         def _calc_estimates(self, context, output):
@@ -317,12 +317,14 @@ def SlipAdaptiveGraspController_(T):
             return v_g, F_d, rates
 
         def DoCalcTimeDerivatives(self, context, derivatives):
+            if self.is_discrete():
+                return
             _, _, rates = self._continuous_law(context)
             derivatives.get_mutable_vector().SetFromVector(_array(rates))
 
         def _update(self, context, discrete_state):
             p, h = self._p, self._h
-            x = context.get_discrete_state(self._state).get_value()
+            x = context.get_discrete_state(self._state).CopyToVector()
             W, mu, kappa, th1, th2 = x[:NUM_ESTIMATES]
             F_a, v_in = self._inputs(context)
             force_ok, slip_ok = _finite(F_a), _finite(v_in)
