@@ -24,13 +24,18 @@ kernel:
     damping_ratio: 0.7
   integrator:
     speed_limit: 0.25                   # m/s
+  detector:
+    # Twice the defaults (wrist 3×): the kernel does not know the grasped bottle (up to
+    # 0.55 kg), whose weight the momentum observer reports as an external torque when the arm
+    # lifts it (≈ 1.2 N·m on joint 2, 0.5 N·m on joint 6 for the full bottle).
+    contact_threshold: [6.0, 6.0, 4.0, 4.0, 2.0, 1.5, 1.5]   # N·m
 systems:
   cascade:
     kp: [1.0, 0.5, 0.25]                # N·m/rad: abduction, proximal, distal
-    kd: [0.02, 0.012, 0.002]            # N·m·s/rad
+    kd: [0.02, 0.016, 0.002]            # N·m·s/rad
     thumb_gain_scale: 4.0               # the thumb opposes four fingers
-    k_t: 1.0                            # torque loop
-    k_j: 0.0005                         # s
+    k_t: 0.25                           # torque loop (stable against stiff contact)
+    k_j: 0.0001                         # s
   drive:
     time_constant: 0.002                # s
   sensor:
@@ -40,11 +45,11 @@ systems:
     grasp_force: 2.0                    # N per fingertip
     closing_speed: 2.0                  # rad/s
   check:
-    gamma_lim_deg: 30.0
-    f_lim_low: -1.0                     # N
-    f_lim_high: 1.5                     # N
+    gamma_lim_deg: 20.0                 # valid cone around the planned force
+    f_lim_low: -0.3                     # × ‖f_fd‖
+    f_lim_high: 0.35                    # × ‖f_fd‖
     contact_force: 0.4                  # N
-    push_out_force: 0.5                 # N
+    gamma_out_deg: 45.0                 # pushed out: this far outside the cone, too weak
 placement:
   offset_x: 0.0                         # m, along the bottle's axis (up)
   offset_y: 0.0                         # m, lateral (toward the four fingers +)

@@ -95,7 +95,7 @@ def FingerJointDrive_(T):
 
         def _update(self, context, discrete_state):
             command = self._command.Eval(context)
-            tau = context.get_discrete_state_vector().value()
+            tau = context.get_discrete_state_vector().CopyToVector()
             limits = self._limits
             sat = np.array([min(max(c, -m), m) for c, m in zip(command, limits)])
             discrete_state.set_value(tau + self._alpha * (sat - tau))

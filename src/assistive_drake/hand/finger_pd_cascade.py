@@ -23,14 +23,18 @@ class FingerPdCascadeParams:
     thumb's position gains are scaled by ``thumb_gain_scale`` (it opposes four fingers)."""
     kp: typing.List[float] = dataclasses.field(default_factory=lambda: [1.0, 0.5, 0.25])
     """K_P of the (abduction, proximal, distal) joints, N·m/rad."""
-    kd: typing.List[float] = dataclasses.field(default_factory=lambda: [0.02, 0.012, 0.002])
+    kd: typing.List[float] = dataclasses.field(default_factory=lambda: [0.02, 0.016, 0.002])
     """K_D of the (abduction, proximal, distal) joints, N·m·s/rad."""
     thumb_gain_scale: float = 4.0
     """Factor on the thumb's K_P and K_D."""
-    k_t: float = 1.0
-    """K_T, proportional gain of the torque loop (dimensionless)."""
-    k_j: float = 0.0005
-    """K_J, derivative gain of the torque loop, s."""
+    k_t: float = 0.25
+    """K_T, proportional gain of the torque loop (dimensionless). Limited by the loop's
+    delays (sensor sample + controller sample + drive lag) against stiff contact: with these
+    defaults the one-step map is stable for contact stiffnesses 0–1000 N·m/rad on every
+    joint (``tests/hand/test_finger_pd_cascade.py``); K_T = 1 is not above ≈ 20 N·m/rad."""
+    k_j: float = 0.0001
+    """K_J, derivative gain of the torque loop, s (larger values destabilise stiff contact
+    through the same delays)."""
     period: float = 0.001
     """Update period, s (the 1 kHz control kernel)."""
 
@@ -93,7 +97,7 @@ def FingerPdCascade_(T):
         kernel period: the commands computed from the inputs at step k are held as state and
         output from step k+1 (``commanded_torque`` = τ_fm, ``desired_torque`` = τ_fd), so the
         output goes through the drive (:class:`~assistive_drake.hand.FingerJointDrive`) to the
-        plant without an algebraic loop. The state is [τ_fm, τ_f[k−1], τ_fd].
+        plant without an algebraic loop. The state is one group [τ_fm, τ_f[k−1], τ_fd].
 
         In free motion the sensor reads τ_f ≈ 0 and the loop scales the position PD by
         (1 + K_T); in contact at rest it drives the transmitted torque to τ_fd, so the finger
@@ -126,15 +130,16 @@ def FingerPdCascade_(T):
             self._state = self.DeclareVectorInputPort(name="estimated_state", size=2 * n)
             self._q_desired = self.DeclareVectorInputPort(name="desired_position", size=n)
             self._tau_measured = self.DeclareVectorInputPort(name="measured_torque", size=n)
-            self._g_command = self.DeclareDiscreteState(n)
-            self._g_previous = self.DeclareDiscreteState(n)
-            self._g_desired = self.DeclareDiscreteState(n)
+            # One state group (Linearize needs that): [τ_fm, τ_f(k−1), τ_fd].
+            self._group = self.DeclareDiscreteState(3 * n)
             self.DeclarePeriodicDiscreteUpdateEvent(
                 period_sec=self._h, offset_sec=0.0, update=self._update)
-            self._command = self.DeclareStateOutputPort(
-                name="commanded_torque", state_index=self._g_command)
-            self._desired = self.DeclareStateOutputPort(
-                name="desired_torque", state_index=self._g_desired)
+            self._command = self.DeclareVectorOutputPort(
+                name="commanded_torque", size=n, calc=self._calc_command,
+                prerequisites_of_calc={self.xd_ticket()})
+            self._desired = self.DeclareVectorOutputPort(
+                name="desired_torque", size=n, calc=self._calc_desired,
+                prerequisites_of_calc={self.xd_ticket()})
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._kp, other._kd, other._k_t, other._k_j, other._h,
@@ -160,19 +165,26 @@ def FingerPdCascade_(T):
             """(K_P, K_D, K_T, K_J, h)."""
             return self._kp.copy(), self._kd.copy(), self._k_t, self._k_j, self._h
 
+        def _calc_command(self, context, output):
+            n = self._kp.size
+            output.SetFromVector(context.get_discrete_state(self._group).CopyToVector()[:n])
+
+        def _calc_desired(self, context, output):
+            n = self._kp.size
+            output.SetFromVector(context.get_discrete_state(self._group).CopyToVector()[2 * n:])
+
         def _update(self, context, discrete_state):
             x = self._state.Eval(context)
             n = self._kp.size
             q, v = x[:n], x[n:]
             q_fd = self._q_desired.Eval(context)
             tau_f = self._tau_measured.Eval(context)
-            tau_prev = context.get_discrete_state(self._g_previous).value()
+            tau_prev = context.get_discrete_state(self._group).CopyToVector()[n:2 * n]
             tau_fd = self._kp * (q_fd - q) - self._kd * v
             tau_dot = (tau_f - tau_prev) / self._h
             tau_fm = tau_fd + self._k_t * (tau_fd - tau_f) - self._k_j * tau_dot
-            discrete_state.get_mutable_vector(self._g_command).SetFromVector(tau_fm)
-            discrete_state.get_mutable_vector(self._g_previous).SetFromVector(tau_f)
-            discrete_state.get_mutable_vector(self._g_desired).SetFromVector(tau_fd)
+            discrete_state.get_mutable_vector(self._group).SetFromVector(
+                np.concatenate([tau_fm, tau_f, tau_fd]))
 
     return Impl
 

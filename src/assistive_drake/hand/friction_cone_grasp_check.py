@@ -35,19 +35,20 @@ class GraspState(enum.IntEnum):
 class FrictionConeGraspCheckParams:
     """Thresholds of :class:`FrictionConeGraspCheck` (see its docstring for how the defaults
     were chosen)."""
-    gamma_lim_deg: float = 30.0
-    """γ_lim: largest angle between the estimated and the desired fingertip force, deg."""
-    f_lim_low: float = -1.0
-    """f_lim_low: lowest f̃ = ‖f_ext‖ − ‖f_fd‖ of a valid finger, N (below: too little force
-    to hold the object, it may slip)."""
-    f_lim_high: float = 1.5
-    """f_lim_high: highest f̃ of a valid finger, N (above: the object presses harder than
-    planned, it is not where it should be)."""
+    gamma_lim_deg: float = 20.0
+    """γ_lim: largest angle between the estimated and the desired fingertip force of a valid
+    finger, deg."""
+    f_lim_low: float = -0.3
+    """f_lim_low, as a fraction of ‖f_fd‖: a valid finger has f̃ > f_lim_low·‖f_fd‖ (less
+    force and the object may slip)."""
+    f_lim_high: float = 0.35
+    """f_lim_high, as a fraction of ‖f_fd‖: a valid finger has f̃ < f_lim_high·‖f_fd‖ (more
+    force: the object presses where the plan has no object)."""
     contact_force: float = 0.4
     """A finger is in contact when ‖f_ext‖ exceeds this, N (well above the sensor noise)."""
-    push_out_force: float = 0.5
-    """PUSHED_OUT when the fingers' estimated forces on the object add up to more than this
-    along the palm's outward normal (+z, the approach axis), N."""
+    gamma_out_deg: float = 45.0
+    """A finger pushes the object out when its force is this far outside the cone (γ̃ >=
+    γ_out) and too small (f̃ <= f_lim_low·‖f_fd‖), deg."""
     filter_time_constant: float = 0.01
     """First-order low-pass on the measured torques, s."""
     regularization: float = 0.002
@@ -62,12 +63,12 @@ class FrictionConeGraspCheckParams:
     def check(self, where: str, key: str) -> None:
         check_number(where, f"{key}.gamma_lim_deg", self.gamma_lim_deg, low=0.0,
                      low_open=True, high=180.0)
-        check_number(where, f"{key}.f_lim_low", self.f_lim_low)
-        check_number(where, f"{key}.f_lim_high", self.f_lim_high, low=self.f_lim_low,
-                     low_open=True)
+        check_number(where, f"{key}.f_lim_low", self.f_lim_low, low=-1.0, high=0.0)
+        check_number(where, f"{key}.f_lim_high", self.f_lim_high, low=0.0, low_open=True)
         check_number(where, f"{key}.contact_force", self.contact_force, low=0.0,
                      low_open=True)
-        check_number(where, f"{key}.push_out_force", self.push_out_force, low=0.0)
+        check_number(where, f"{key}.gamma_out_deg", self.gamma_out_deg,
+                     low=self.gamma_lim_deg, high=180.0)
         check_number(where, f"{key}.filter_time_constant", self.filter_time_constant,
                      low=0.0)
         check_number(where, f"{key}.regularization", self.regularization, low=0.0)
@@ -213,12 +214,13 @@ class FrictionConeGraspCheck(LeafSystem):
         contact = norm_ext > p.contact_force
         if not np.any(contact):
             return GraspState.NO_CONTACT, gamma, f_tilde
-        valid = (contact & (gamma < np.radians(p.gamma_lim_deg))
-                 & (f_tilde > p.f_lim_low) & (f_tilde < p.f_lim_high))
+        low, high = p.f_lim_low * norm_fd, p.f_lim_high * norm_fd
+        valid = (contact & (norm_fd > 0) & (gamma < np.radians(p.gamma_lim_deg))
+                 & (f_tilde > low) & (f_tilde < high))
         if np.all(valid):
             return GraspState.VALID, gamma, f_tilde
-        outward = float(np.sum(f_ext[contact, 2]))
-        if outward > p.push_out_force:
+        pushing = contact & (gamma >= np.radians(p.gamma_out_deg)) & (f_tilde <= low)
+        if 2 * np.count_nonzero(pushing) >= np.count_nonzero(contact):
             return GraspState.PUSHED_OUT, gamma, f_tilde
         return GraspState.NOT_ENCLOSED, gamma, f_tilde
 

@@ -314,6 +314,8 @@ class GraspTruth:
 TRUTH_WRAP_VALID = 0.25
 TRUTH_WRAP_OUT = 0.25
 TRUTH_TILT_DEG = 10.0
+#: A finger touches when its contact forces on the bottle add up to more than this, N.
+TRUTH_TOUCH_N = 0.2
 
 
 def grasp_truth(built: BuiltDiagram, context: Context) -> GraspTruth:
@@ -356,21 +358,23 @@ def grasp_truth(built: BuiltDiagram, context: Context) -> GraspTruth:
         force = info.F_Ac_W().translational()
         force = -force if body_m.index() != bottle_index else force
         contacts.append((other, surface.centroid(), force))
-    touching, wrap, palm, push = set(), {}, False, 0.0
+    force, wrap, palm, push = {}, {}, False, 0.0
     for body, p_W, f_W in contacts:
         if body.model_instance() != station.hand:
             continue
         push += float((X_HW.rotation() @ f_W)[2])
         if body.name() == "palm_link":
-            palm = True
+            palm = palm or np.linalg.norm(f_W) > TRUTH_TOUCH_N
             continue
         finger = next((f for f in FINGERS if body.name().startswith(f + "_")), None)
         if finger is None:
             continue
         p_H = X_HW @ p_W
         w = (p_H[2] - axis_at(p_H[0])[2]) / BOTTLE_RADIUS_M
-        touching.add(finger)
+        force[finger] = force.get(finger, 0.0) + float(np.linalg.norm(f_W))
         wrap[finger] = max(wrap.get(finger, -np.inf), float(w))
+    touching = {f for f, v in force.items() if v > TRUTH_TOUCH_N}
+    wrap = {f: wrap[f] for f in touching}
     tilt = math.degrees(math.acos(min(1.0, abs(u[0]))))
     between = "thumb" in touching and len(touching - {"thumb"}) > 0
     if not touching:
