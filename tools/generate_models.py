@@ -791,6 +791,137 @@ def mobile_base() -> ET.Element:
     return sdf
 
 
+# seated_user_articulated: a head on actuated x/y/z slides and a right arm that can be raised --
+
+USER_HEAD_MASS = 5.0
+USER_UPPER_ARM_LENGTH = 0.26
+USER_FOREARM_LENGTH = 0.28
+#: Hair of the articulated user: a sphere behind and above the head's centre (head frame);
+#: its hairline on the face's centre line lies 6.5 cm above the head's centre.
+USER_HAIR_CENTRE = (-0.02, 0.0, 0.02)
+USER_HAIR_RADIUS = 0.106
+
+
+def add_controller_gains(joint: ET.Element, p: float, d: float) -> None:
+    """Makes the joint's actuator a PD-controlled one (the plant's desired-state input)."""
+    ET.SubElement(joint, "drake:controller_gains", p=num(p), d=num(d))
+
+
+def seated_user_articulated() -> ET.Element:
+    """The seated user of ``seated_user`` with a movable head and a movable right arm.
+
+    The head (with hair, face, ``mouth`` and ``forehead`` frames) is its own link on three
+    PD-actuated prismatic joints ``head_x``, ``head_y``, ``head_z`` (body axes, zero at the
+    seated pose): a scenario moves it by the plant's desired-state input. The right arm has
+    a shoulder flexion joint (``right_shoulder``, positive lifts the arm forward) and an
+    elbow (``right_elbow``), also PD-actuated: at shoulder 1.5 rad the forearm points up and
+    the hand is above the shoulder. Frames ``keypoint_*`` are the body keypoints a pose
+    estimator would report (nose, eyes, neck, shoulders, elbows, wrists, hips).
+    """
+    sdf, model = new_model("seated_user_articulated")
+    torso = (0.36, 0.40, 0.55)
+    torso_centre = (BACKREST_FRONT_X + torso[0] / 2, 0.0, SEAT_TOP_Z + torso[2] / 2)
+    shoulder_z = SEAT_TOP_Z + torso[2] - 0.05
+    elbow_z = shoulder_z - USER_UPPER_ARM_LENGTH
+    arm_x, arm_y = -0.05, 0.245
+    hx, hy, hz = HEAD_CENTRE
+    add_link(model, "user_body", 66.0, [
+        Part("seat", Box((0.45, 0.46, 0.06)), (0.0, 0.0, SEAT_TOP_Z - 0.03),
+             color=CHAIR_CUSHION, collide=True),
+        Part("backrest", Box((0.05, 0.46, 0.60)), (BACKREST_FRONT_X - 0.025, 0.0, 0.80),
+             color=CHAIR_CUSHION, collide=True),
+        # A wall panel further behind than seated_user's, so the head can move back 0.25 m.
+        Part("background_panel", Box((0.02, 0.80, 0.80)), (-0.45, 0.0, hz),
+             color=PANEL_WHITE),
+        Part("left_wheel", Cylinder(0.30, 0.03), (-0.05, 0.27, 0.30), AXIS_Y,
+             color=CHAIR_FRAME),
+        Part("right_wheel", Cylinder(0.30, 0.03), (-0.05, -0.27, 0.30), AXIS_Y,
+             color=CHAIR_FRAME),
+        Part("left_armrest", Box((0.40, 0.05, 0.03)), (0.0, 0.255, 0.70), color=CHAIR_FRAME),
+        Part("right_armrest", Box((0.40, 0.05, 0.03)), (0.0, -0.255, 0.70), color=CHAIR_FRAME),
+        Part("footrest", Box((0.20, 0.40, 0.02)), (0.50, 0.0, 0.08), color=CHAIR_FRAME),
+        Part("torso", Box(torso), torso_centre, color=SHIRT, collide=True),
+        Part("thighs", Box((0.45, 0.34, 0.14)), (0.10, 0.0, SEAT_TOP_Z + 0.07),
+             color=TROUSERS),
+        Part("shins", Box((0.12, 0.34, 0.42)), (0.40, 0.0, 0.30), color=TROUSERS),
+        Part("feet", Box((0.24, 0.30, 0.07)), (0.48, 0.0, 0.125), color=SHOE),
+        Part("left_upper_arm", Cylinder(0.045, USER_UPPER_ARM_LENGTH),
+             (arm_x, arm_y, shoulder_z - USER_UPPER_ARM_LENGTH / 2), color=SHIRT),
+        Part("left_forearm", Cylinder(0.04, USER_FOREARM_LENGTH),
+             (arm_x + USER_FOREARM_LENGTH / 2, arm_y, elbow_z), AXIS_X, color=SKIN),
+        Part("left_shoulder", Sphere(0.06), (arm_x, 0.21, shoulder_z), color=SHIRT),
+        Part("right_shoulder", Sphere(0.06), (arm_x, -0.21, shoulder_z), color=SHIRT),
+        Part("neck", Cylinder(0.05, 0.10), (0.0, 0.0, SEAT_TOP_Z + torso[2] + 0.04),
+             color=SKIN),
+    ])
+    # The head: three slides, the last link carries the head.
+    slide = [Part("slide", Sphere(0.01))]  # small massive core of the intermediate links
+    head_joints = []
+    for axis, parent, child in ((0, "user_body", "head_x_link"),
+                                (1, "head_x_link", "head_y_link"),
+                                (2, "head_y_link", "head_link")):
+        parts = slide if child != "head_link" else [
+            Part("head", Sphere(HEAD_RADIUS), color=SKIN, collide=True),
+            Part("hair", Sphere(USER_HAIR_RADIUS), USER_HAIR_CENTRE, color=HAIR,
+                 massive=False),
+            Part("left_eye", Sphere(0.012), (0.085, 0.035, 0.025), color=EYE, massive=False),
+            Part("right_eye", Sphere(0.012), (0.085, -0.035, 0.025), color=EYE,
+                 massive=False),
+            Part("nose", Sphere(0.015), (0.097, 0.0, -0.005), color=SKIN, massive=False),
+            Part("lips", Box((0.01, 0.04, 0.012)), (math.sqrt(HEAD_RADIUS**2 - 0.04**2),
+                                                   0.0, -0.04), color=LIPS, massive=False),
+        ]
+        add_link(model, child, USER_HEAD_MASS if child == "head_link" else 0.05, parts,
+                 xyz=HEAD_CENTRE)
+        direction = [0.0, 0.0, 0.0]
+        direction[axis] = 1.0
+        joint = add_joint(model, f"head_{'xyz'[axis]}", "prismatic", parent, child, direction,
+                          lower=-0.25, upper=0.25, effort=2000.0, velocity=2.0, damping=1.0)
+        add_controller_gains(joint, 20000.0, 600.0)
+        head_joints.append(child)
+    # The right arm: upper arm on the shoulder, forearm and hand on the elbow.
+    shoulder = (arm_x, -arm_y, shoulder_z)
+    add_link(model, "right_upper_arm_link", 2.0, [
+        Part("upper_arm", Cylinder(0.045, USER_UPPER_ARM_LENGTH),
+             (0.0, 0.0, -USER_UPPER_ARM_LENGTH / 2), color=SHIRT)], xyz=shoulder)
+    joint = add_joint(model, "right_shoulder", "revolute", "user_body", "right_upper_arm_link",
+                      (0, -1, 0), lower=-0.5, upper=3.0, effort=200.0, velocity=4.0,
+                      damping=0.5)
+    add_controller_gains(joint, 1000.0, 26.0)
+    elbow = (arm_x, -arm_y, elbow_z)
+    add_link(model, "right_forearm_link", 1.5, [
+        Part("forearm", Cylinder(0.04, USER_FOREARM_LENGTH),
+             (USER_FOREARM_LENGTH / 2, 0.0, 0.0), AXIS_X, color=SKIN),
+        Part("hand", Sphere(0.045), (USER_FOREARM_LENGTH + 0.02, 0.0, 0.0), color=SKIN)],
+        xyz=elbow)
+    joint = add_joint(model, "right_elbow", "revolute", "right_upper_arm_link",
+                      "right_forearm_link", (0, -1, 0), lower=-0.3, upper=2.3, effort=100.0,
+                      velocity=4.0, damping=0.2)
+    add_controller_gains(joint, 400.0, 10.0)
+    face_x = math.sqrt(HEAD_RADIUS**2 - 0.04**2)
+    add_frame(model, "mouth", "head_link", (face_x, 0.0, -0.04))
+    add_frame(model, "forehead", "head_link", (math.sqrt(HEAD_RADIUS**2 - 0.05**2), 0.0, 0.05))
+    keypoints = [
+        ("nose", "head_link", (0.112, 0.0, -0.005)),
+        ("left_eye", "head_link", (0.097, 0.035, 0.025)),
+        ("right_eye", "head_link", (0.097, -0.035, 0.025)),
+        ("neck", "user_body", (0.0, 0.0, SEAT_TOP_Z + torso[2])),
+        ("left_shoulder", "user_body", (arm_x, 0.21, shoulder_z)),
+        ("right_shoulder", "user_body", (arm_x, -0.21, shoulder_z)),
+        ("left_elbow", "user_body", (arm_x, arm_y, elbow_z)),
+        ("right_elbow", "right_forearm_link", ZERO),
+        ("left_wrist", "user_body", (arm_x + USER_FOREARM_LENGTH, arm_y, elbow_z)),
+        ("right_wrist", "right_forearm_link", (USER_FOREARM_LENGTH, 0.0, 0.0)),
+        ("left_hip", "user_body", (0.0, 0.12, SEAT_TOP_Z + 0.07)),
+        ("right_hip", "user_body", (0.0, -0.12, SEAT_TOP_Z + 0.07)),
+    ]
+    for name, link, xyz in keypoints:
+        add_frame(model, f"keypoint_{name}", link, xyz)
+    add_self_filter(model, "user_links", ["user_body", *head_joints, "right_upper_arm_link",
+                                          "right_forearm_link"])
+    return sdf
+
+
 # Driver ------------------------------------------------------------------------------------
 
 MODELS: dict[str, Callable[[], ET.Element]] = {
@@ -802,6 +933,7 @@ MODELS: dict[str, Callable[[], ET.Element]] = {
     "glass.sdf": glass,
     "seated_user.sdf": seated_user,
     "mobile_base.sdf": mobile_base,
+    "seated_user_articulated.sdf": seated_user_articulated,
 }
 
 

@@ -1,0 +1,11 @@
+"""Perception: the stereo face tracker (ISAC), face detection, object pose by virtual visual
+servoing, the visual servo laws of a mobile manipulator (Mobi) and the gesture trigger."""
+
+from .camera import CameraParams, PinholeCamera, StereoRigParams, add_rgb_camera
+from .haar_face_detector import HaarFaceDetector, HaarParams, detect_faces
+from .stereo_face_tracker import StereoFaceTracker, StereoFaceTrackerParams
+
+__all__ = [
+    "CameraParams", "HaarFaceDetector", "HaarParams", "PinholeCamera", "StereoFaceTracker",
+    "StereoFaceTrackerParams", "StereoRigParams", "add_rgb_camera", "detect_faces",
+]

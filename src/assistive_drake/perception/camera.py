@@ -1,0 +1,184 @@
+"""Pinhole cameras: their poses, projections, stereo rigs and the Drake sensors that render them.
+
+Not a system. Camera frames follow Drake's (and OpenCV's) convention: z forward along the
+optical axis, x to the right of the image, y down. Pixel coordinates ``(u, v)`` are (column,
+row) with integer values at pixel centres, as in :class:`pydrake.systems.sensors.CameraInfo`
+(``u = f·x/z + c_x``).
+"""
+
+# No `from __future__ import annotations`: yaml_load_typed reads these dataclasses' types.
+
+import dataclasses
+import math
+import typing
+
+import numpy as np
+from pydrake.geometry import (ClippingRange, ColorRenderCamera, DepthRange, DepthRenderCamera,
+                              FrameId, MakeRenderEngineVtk, RenderCameraCore,
+                              RenderEngineVtkParams, SceneGraph)
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.sensors import CameraInfo, RgbdSensor
+
+from ..validation import ScenarioError, check_number
+
+__all__ = ["CameraParams", "PinholeCamera", "StereoRigParams", "add_rgb_camera",
+           "ensure_vtk_renderer", "look_at_rotation", "RENDERER_NAME"]
+
+#: The renderer every camera of this package uses (RenderEngineVtk renders headless).
+RENDERER_NAME = "vtk"
+
+
+def look_at_rotation(position, target, up=(0.0, 0.0, 1.0)) -> RotationMatrix:
+    """R_WC of a camera at ``position`` whose optical axis (z) points at ``target``, with the
+    image's x axis horizontal (perpendicular to ``up``) and its y axis pointing down."""
+    z = np.asarray(target, dtype=float) - np.asarray(position, dtype=float)
+    if not np.linalg.norm(z) > 1e-9:
+        raise ValueError(f"look_at_rotation: target {list(target)} is the camera position")
+    z /= np.linalg.norm(z)
+    x = np.cross(z, np.asarray(up, dtype=float))
+    if not np.linalg.norm(x) > 1e-9:
+        raise ValueError("look_at_rotation: the optical axis is parallel to 'up'")
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    return RotationMatrix(np.column_stack([x, y, z]))
+
+
+@dataclasses.dataclass(frozen=True)
+class PinholeCamera:
+    """A calibrated camera: intrinsics and its pose ``X_PC`` in a parent frame P (the world,
+    or a body the camera is mounted on)."""
+    width: int
+    height: int
+    fov_y: float
+    """Vertical field of view, rad (square pixels: f_x = f_y)."""
+    X_PC: RigidTransform = dataclasses.field(default_factory=RigidTransform)
+
+    @property
+    def info(self) -> CameraInfo:
+        return CameraInfo(self.width, self.height, self.fov_y)
+
+    @property
+    def f(self) -> float:
+        return self.info.focal_x()
+
+    @property
+    def cx(self) -> float:
+        return self.info.center_x()
+
+    @property
+    def cy(self) -> float:
+        return self.info.center_y()
+
+    @property
+    def K(self) -> np.ndarray:
+        return self.info.intrinsic_matrix()
+
+    def project(self, p_P) -> np.ndarray:
+        """Pixel coordinates (u, v) of points in P (shape (3,) or (n, 3)); NaN behind."""
+        single = np.ndim(p_P) == 1
+        p_P = np.atleast_2d(np.asarray(p_P, dtype=float))
+        p_C = (self.X_PC.inverse().multiply(p_P.T)).T
+        with np.errstate(divide="ignore", invalid="ignore"):
+            uv = np.column_stack([self.f * p_C[:, 0] / p_C[:, 2] + self.cx,
+                                  self.f * p_C[:, 1] / p_C[:, 2] + self.cy])
+        uv[p_C[:, 2] <= 0] = np.nan
+        return uv[0] if single else uv
+
+    def normalized(self, uv) -> np.ndarray:
+        """Normalised image coordinates x = (u − c_x)/f, y = (v − c_y)/f."""
+        uv = np.asarray(uv, dtype=float)
+        return np.stack([(uv[..., 0] - self.cx) / self.f, (uv[..., 1] - self.cy) / self.f],
+                        axis=-1)
+
+
+@dataclasses.dataclass
+class CameraParams:
+    """One colour camera: where it is, where it looks, its image size and field of view."""
+    position: typing.List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 1.0])
+    """Optical centre in the parent frame, m."""
+    look_at: typing.List[float] = dataclasses.field(default_factory=lambda: [1.0, 0.0, 1.0])
+    """A point on the optical axis, parent frame."""
+    width: int = 320
+    height: int = 240
+    fov_y_deg: float = 30.0
+    """Vertical field of view, degrees."""
+
+    def check(self, where: str, key: str) -> None:
+        for name in ("position", "look_at"):
+            value = getattr(self, name)
+            if len(value) != 3:
+                raise ScenarioError(f"{where}: {key}.{name}: expected 3 numbers, "
+                                    f"got {len(value)}")
+            for i, x in enumerate(value):
+                check_number(where, f"{key}.{name}[{i}]", x)
+        if np.linalg.norm(np.subtract(self.look_at, self.position)) < 1e-6:
+            raise ScenarioError(f"{where}: {key}.look_at: expected a point away from the "
+                                f"camera's position")
+        for name in ("width", "height"):
+            check_number(where, f"{key}.{name}", getattr(self, name), low=16, high=4096)
+        check_number(where, f"{key}.fov_y_deg", self.fov_y_deg, low=1.0, high=170.0)
+
+    def camera(self) -> PinholeCamera:
+        R = look_at_rotation(self.position, self.look_at)
+        return PinholeCamera(int(self.width), int(self.height), math.radians(self.fov_y_deg),
+                             RigidTransform(R, np.asarray(self.position, dtype=float)))
+
+
+@dataclasses.dataclass
+class StereoRigParams:
+    """A rectified stereo pair: two identical cameras side by side, optical axes parallel.
+
+    The left camera sits at ``centre − baseline/2 · x_C``, the right one at
+    ``centre + baseline/2 · x_C`` (x_C: the image's right direction), so a point's disparity
+    u_left − u_right is positive and its depth is z = f·b/d.
+    """
+    center: typing.List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 1.0])
+    look_at: typing.List[float] = dataclasses.field(default_factory=lambda: [1.0, 0.0, 1.0])
+    baseline: float = 0.2
+    """Distance between the optical centres, m."""
+    width: int = 320
+    height: int = 240
+    fov_y_deg: float = 30.0
+
+    def check(self, where: str, key: str) -> None:
+        CameraParams(self.center, self.look_at, self.width, self.height,
+                     self.fov_y_deg).check(where, key)
+        check_number(where, f"{key}.baseline", self.baseline, low=0.0, low_open=True, high=2.0)
+
+    def cameras(self) -> tuple[PinholeCamera, PinholeCamera]:
+        """(left, right) cameras in the world frame."""
+        R = look_at_rotation(self.center, self.look_at)
+        x_C = R.col(0)
+        c = np.asarray(self.center, dtype=float)
+        fov = math.radians(self.fov_y_deg)
+        return tuple(
+            PinholeCamera(int(self.width), int(self.height), fov,
+                          RigidTransform(R, c + side * self.baseline / 2 * x_C))
+            for side in (-1.0, 1.0))
+
+
+def ensure_vtk_renderer(scene_graph: SceneGraph, name: str = RENDERER_NAME) -> None:
+    """Adds a RenderEngineVtk named ``name`` to the scene graph unless it has one.
+
+    Geometries registered before (the station's models) are added to it too.
+    """
+    if not scene_graph.HasRenderer(name):
+        scene_graph.AddRenderer(name, MakeRenderEngineVtk(RenderEngineVtkParams()))
+
+
+def add_rgb_camera(builder: DiagramBuilder, scene_graph: SceneGraph, camera: PinholeCamera,
+                   name: str, parent: FrameId | None = None, near: float = 0.05,
+                   far: float = 10.0) -> RgbdSensor:
+    """Adds an ``RgbdSensor`` named ``name`` rendering ``camera`` (mounted at ``X_PC`` on
+    geometry frame ``parent``, the world by default); its query input is connected.
+    Only the colour image is meant to be used (the depth image is not evaluated)."""
+    ensure_vtk_renderer(scene_graph)
+    core = RenderCameraCore(RENDERER_NAME, camera.info, ClippingRange(near, far),
+                            RigidTransform())
+    sensor = builder.AddNamedSystem(name, RgbdSensor(
+        parent if parent is not None else scene_graph.world_frame_id(), camera.X_PC,
+        ColorRenderCamera(core, False), DepthRenderCamera(core, DepthRange(near * 1.01,
+                                                                            far * 0.99))))
+    builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
+    return sensor
