@@ -33,14 +33,16 @@ from .center_out_closed_loop import ClosedLoopCenterOut, ClosedLoopParams
 from .center_out_open_loop import (PHASE_BACK, PHASE_OUT, CenterOutLayout, OpenLoopCenterOut,
                                    OpenLoopParams)
 from .error_attenuation import ErrorAttenuation
-from .kalman_model import KalmanDecoderParams, fit_kalman
+from .kalman_model import KalmanDecoderParams, decode_counts, fit_kalman
+from .neural_population import NeuralPopulation, NeuralPopulationParams
 from .kalman_velocity_decoder import KalmanVelocityDecoder
 from .simulated_participant import SimulatedParticipant, SimulatedParticipantParams
 from .trigger_classifier import (TriggerClassifier, TriggerModel, TriggerParams, fit_trigger,
                                  score_triggers)
 
 __all__ = ["CalibrationParams", "CalibrationResult", "SessionLog", "run_session",
-           "calibrate", "evaluate", "refit_labels", "axis_correlations"]
+           "calibrate", "evaluate", "refit_labels", "axis_correlations", "encode_session",
+           "decoding_vs_units"]
 
 _log = logging.getLogger(__name__)
 
@@ -211,21 +213,25 @@ class CalibrationResult:
     wall_time_s: float = 0.0
 
 
-def _fit(params: CalibrationParams, sessions, bin_s: float):
-    """Decoder and trigger fitted on [(velocity labels, counts, cue)] concatenated."""
+def _fit_decoder(params: CalibrationParams, sessions, bin_s: float) -> KalmanDecoderParams:
+    """The Kalman decoder fitted on [(velocity labels, counts, cue)] concatenated."""
     d = params.dims
     X = np.vstack([s[0][:, :d] for s in sessions])
     Z = np.vstack([s[1] for s in sessions])
-    cue = np.concatenate([s[2] for s in sessions])
     seg = np.concatenate([np.full(s[1].shape[0], i) for i, s in enumerate(sessions)])
-    decoder = fit_kalman(X, Z, bin_s, lag_bins=int(round(params.label_lag_s / bin_s)),
-                         step_bins=max(1, int(round(params.fit_step_s / bin_s))),
-                         segments=seg)
+    return fit_kalman(X, Z, bin_s, lag_bins=int(round(params.label_lag_s / bin_s)),
+                      step_bins=max(1, int(round(params.fit_step_s / bin_s))), segments=seg)
+
+
+def _fit(params: CalibrationParams, sessions, bin_s: float):
+    """(decoder, trigger) fitted on [(velocity labels, counts, cue)] concatenated."""
+    Z = np.vstack([s[1] for s in sessions])
+    cue = np.concatenate([s[2] for s in sessions])
     trig_params = dataclasses.replace(params.trigger, bin_s=bin_s)
     trigger = fit_trigger(Z, cue, trig_params,
                           lag_bins=int(round(params.trigger_lag_s / bin_s)),
                           exclude_bins=int(round(params.trigger_exclude_s / bin_s)))
-    return decoder, trigger
+    return _fit_decoder(params, sessions, bin_s), trigger
 
 
 def calibrate(params: CalibrationParams | None = None,
@@ -286,4 +292,52 @@ def evaluate(decoder: KalmanDecoderParams, trigger: TriggerModel | None,
     if trigger is not None:
         out["trigger"] = score_triggers(log["trigger_intended"][:, 0], log["trigger"][:, 0],
                                         participant.population.bin_s)
+    return out
+
+
+def encode_session(log: SessionLog, population: NeuralPopulationParams) -> np.ndarray:
+    """The counts another population would have recorded in an open-loop session.
+
+    In open loop the cursor does not depend on the neurons, so the intention of ``log`` is
+    the same for every population: this gives, without simulating again, exactly (bit for
+    bit) the ``spike_counts`` a session with ``population`` would log (row 0 is the initial
+    zero state; row j encodes the intention of row j − 1).
+    """
+    v, trig = log["velocity_intended"], log["trigger_intended"][:, 0]
+    counts = NeuralPopulation(population).encode(v[:-1], trig[:-1])
+    return np.vstack([np.zeros((1, counts.shape[1])), counts])
+
+
+def decoding_vs_units(dims: int, units, *, participant_seeds=(0, 1, 2),
+                      params: CalibrationParams | None = None,
+                      participant: SimulatedParticipantParams | None = None,
+                      held_out_blocks: int = 4) -> list:
+    """Held-out decoding correlation per axis vs the number of well-tuned units.
+
+    For each n in ``units`` and each participant seed: the open-loop calibration session
+    (``params.open_loop``) and a held-out one (``held_out_blocks`` blocks, another seed) are
+    encoded by that population (:func:`encode_session`: the intention is simulated once);
+    the decoder is fitted as :func:`calibrate`'s open-loop step and run offline. Closed-loop
+    refits are left out (they change the held-out correlation by < 0.005 here, see
+    ``benchmarks/bench_decoder.py``). Returns [{"units", "seed", "correlation"}].
+    """
+    params = params if params is not None else CalibrationParams()
+    params = dataclasses.replace(params, dims=dims)
+    participant = participant if participant is not None else SimulatedParticipantParams()
+    bin_s = participant.population.bin_s
+    layout = dataclasses.replace(params.layout, dims=dims)
+    train = run_session(OpenLoopCenterOut(layout, dataclasses.replace(params.open_loop, seed=0),
+                                          bin_s), participant)
+    test = run_session(OpenLoopCenterOut(layout, dataclasses.replace(
+        params.open_loop, blocks=held_out_blocks, seed=1_000_000), bin_s), participant)
+    out = []
+    for n in units:
+        for seed in participant_seeds:
+            pop = dataclasses.replace(participant.population, n_tuned=int(n), seed=int(seed))
+            z_train, z_test = encode_session(train, pop), encode_session(test, pop)
+            decoder = _fit_decoder(params, [(train["velocity_label"], z_train, None)], bin_s)
+            decoded = decode_counts(decoder, z_test)
+            # decode_counts row k = the decoder's output one bin after reading row k.
+            corr = axis_correlations(decoded[:-1], test["velocity_intended"][1:])
+            out.append({"units": int(n), "seed": int(seed), "correlation": corr.tolist()})
     return out
