@@ -13,6 +13,8 @@ from ..validation import check_number
 
 __all__ = ["FingerForceSensor", "FingerForceSensorParams"]
 
+_BLOCK = 1024  # noise is drawn in blocks of this many samples
+
 
 @dataclasses.dataclass
 class FingerForceSensorParams:
@@ -55,9 +57,9 @@ class FingerForceSensor(LeafSystem):
         F_meas[k+1] = (1 + b)·F[k] + F_0 + n[k],    F = −τ_c[joint],   n ~ N(0, σ²)
 
     with b the gain calibration error (``gain_bias``), F_0 the offset. A reading is held one
-    period (state output). The noise of sample k comes from
-    ``numpy.random.Generator(Philox(key=seed, counter=k))``: reproducible bit for bit, no
-    generator state outside the context.
+    period (state output). The noise of sample k is entry k mod 1024 of the normal draws of
+    ``numpy.random.Generator(Philox(key=seed, counter=k // 1024))``: reproducible bit for
+    bit whatever order contexts are simulated in (the cached block is not state).
 
     Args:
         plant: the finalized plant (for the joint's index among its model instance's
@@ -89,6 +91,7 @@ class FingerForceSensor(LeafSystem):
                                              np.arange(plant.num_velocities(), dtype=float))
         self._index = int(np.flatnonzero(order == joint.velocity_start())[0])
         self._params, self._seed = params, int(seed)
+        self._block = (-1, None)
         self._contact = self.DeclareVectorInputPort(
             name="generalized_contact_forces", size=plant.num_velocities(model_instance))
         state = self.DeclareDiscreteState(1)
@@ -116,11 +119,15 @@ class FingerForceSensor(LeafSystem):
         return -np.asarray(generalized_contact_forces)[..., self._index]
 
     def noise(self, k: int) -> float:
-        """The noise of sample ``k`` (k = round(t / period))."""
+        """The noise of sample ``k`` (k = round(t / period)): entry k mod 1024 of the normal
+        draws of ``Generator(Philox(key=seed, counter=k // 1024))`` (cached)."""
         if self._params.noise_std_N == 0:
             return 0.0
-        rng = np.random.Generator(np.random.Philox(key=self._seed, counter=int(k)))
-        return float(self._params.noise_std_N * rng.standard_normal())
+        block, i = divmod(int(k), _BLOCK)
+        if self._block[0] != block:
+            rng = np.random.Generator(np.random.Philox(key=self._seed, counter=block))
+            self._block = (block, rng.standard_normal(_BLOCK))
+        return float(self._params.noise_std_N * self._block[1][i])
 
     def _update(self, context, discrete_state):
         p = self._params

@@ -17,6 +17,13 @@ from ..validation import ScenarioError, check_number
 
 __all__ = ["SlipSensor", "SlipSensorParams"]
 
+_BLOCK = 1024  # random draws are made in blocks of this many samples
+
+
+def _cross(a, b) -> np.ndarray:
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
 
 @dataclasses.dataclass
 class SlipSensorParams:
@@ -81,8 +88,9 @@ class SlipSensor(LeafSystem):
     surface under it to track. ``slip_velocity`` is NaN during
     a dropout (scheduled windows, or random ones starting with probability rate·period per
     sample); ``true_slip_velocity`` is v without noise, dead zone or dropouts (for analysis).
-    Both are held one period (state outputs). The randomness of sample k comes from
-    ``numpy.random.Generator(Philox(key=seed, counter=k))``.
+    Both are held one period (state outputs). The randomness of sample k is entry k mod 1024
+    of the draws of ``numpy.random.Generator(Philox(key=seed, counter=k // 1024))``: a run is
+    reproducible bit for bit, whatever order contexts are simulated in.
 
     Args:
         plant: the finalized plant whose ``body_poses`` / ``body_spatial_velocities`` ports
@@ -128,6 +136,7 @@ class SlipSensor(LeafSystem):
                                              np.arange(plant.num_velocities(), dtype=float))
         self._joint_index = int(np.flatnonzero(order == joints[0].velocity_start())[0])
         self._params, self._seed = params, int(seed)
+        self._block = (-1, None, None)
         self._dropout_samples = max(1, int(round(params.dropout_duration_s / params.period)))
         self._poses = self.DeclareAbstractInputPort(
             name="body_poses", model_value=AbstractValue.Make([RigidTransform()]))
@@ -166,23 +175,29 @@ class SlipSensor(LeafSystem):
     def relative_velocity(self, poses, velocities) -> float:
         """v = ĝ · (v_W,OP − v_W,P) from the plant's body poses and spatial velocities."""
         X_WF, V_WF = poses[self._finger], velocities[self._finger]
-        p_WP = (X_WF @ self._X_BP).translation()
-        v_WP = V_WF.translational() + np.cross(V_WF.rotational(), p_WP - X_WF.translation())
         X_WO, V_WO = poses[self._object], velocities[self._object]
-        v_WOP = V_WO.translational() + np.cross(V_WO.rotational(), p_WP - X_WO.translation())
-        return float(self._g_hat @ (v_WOP - v_WP))
+        p_WP = (X_WF @ self._X_BP).translation()
+        # ĝ·(v_O + ω_O × r_O − v_F − ω_F × r_F) = ĝ·(v_O − v_F) + (r_O × ĝ)·ω_O − (r_F × ĝ)·ω_F
+        g = self._g_hat
+        r_O, r_F = p_WP - X_WO.translation(), p_WP - X_WF.translation()
+        return float(g @ (V_WO.translational() - V_WF.translational())
+                     + _cross(r_O, g) @ V_WO.rotational() - _cross(r_F, g) @ V_WF.rotational())
 
     def dead_zone(self, x: float) -> float:
         """dz(x) = sign(x)·max(|x| − deadband, 0)."""
         return math.copysign(max(abs(x) - self._params.deadband, 0.0), x)
 
     def _draws(self, k: int) -> tuple[float, float]:
+        """(noise, uniform) of sample k: entries of the block k // BLOCK of
+        ``Generator(Philox(key=seed, counter=block))`` (cached: no state outside the context)."""
         p = self._params
         if p.noise_std == 0 and p.dropout_rate == 0:
             return 0.0, 1.0
-        rng = np.random.Generator(np.random.Philox(key=self._seed, counter=int(k)))
-        noise, u = rng.standard_normal(), rng.random()
-        return p.noise_std * noise, u
+        block, i = divmod(int(k), _BLOCK)
+        if self._block[0] != block:
+            rng = np.random.Generator(np.random.Philox(key=self._seed, counter=block))
+            self._block = (block, rng.standard_normal(_BLOCK), rng.random(_BLOCK))
+        return p.noise_std * self._block[1][i], self._block[2][i]
 
     def _update(self, context, discrete_state):
         p = self._params

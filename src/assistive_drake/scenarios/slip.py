@@ -359,6 +359,7 @@ def build(scenario: SlipScenario, meshcat: Meshcat | None = None) -> BuiltDiagra
             ("desired_force", controller.get_output_port_desired_force(), 0.001),
             ("slip_velocity", slip_sensor.get_output_port_slip_velocity(), 0.001),
             ("true_slip_velocity", slip_sensor.get_output_port_true_slip_velocity(), 0.001),
+            ("finger_command", drive.get_output_port_desired_state(), 0.001),
             ("plant_state", plant.get_state_output_port(), 0.01)):
         logs[name] = LogVectorOutput(port, builder, publish_period=period)
         logs[name].set_name(f"{name}_log")
@@ -402,7 +403,8 @@ def run_data(built: BuiltDiagram, context: Context) -> dict:
             "measured_force": log("measured_force")[1][0, :n],
             "desired_force": log("desired_force")[1][0, :n],
             "slip_velocity": log("slip_velocity")[1][0, :n],
-            "true_slip_velocity": log("true_slip_velocity")[1][0, :n]}
+            "true_slip_velocity": log("true_slip_velocity")[1][0, :n],
+            "finger_command": log("finger_command")[1][0, :n]}
     if "estimates" in logs:
         data["estimates"] = log("estimates")[1][:, :n]
     dt = np.diff(t, prepend=t[0])
@@ -423,7 +425,15 @@ def run_data(built: BuiltDiagram, context: Context) -> dict:
     return data
 
 
+def _dropped(built: BuiltDiagram, data: dict) -> bool:
+    """The bottle did not come up with the gripper: it rose less than half the lift."""
+    lifted = lift_trajectory(built.scenario.systems.lift).value(float(data["t"][-1]))[0, 0]
+    return bool(lifted > 0.01 and data["bottle_z"][-1] < 0.5 * lifted)
+
+
 def _event_times(built: BuiltDiagram, data: dict) -> dict:
+    """Slip detection (first non-zero reading after the lift starts) and arrest (the true slip
+    velocity stays within the sensor's resolution for the rest of the run, ≥ 0.2 s)."""
     lift = built.scenario.systems.lift
     deadband = built.scenario.systems.slip_sensor.deadband
     t, v_meas, v_true = data["t"], data["slip_velocity"], data["true_slip_velocity"]
@@ -432,10 +442,12 @@ def _event_times(built: BuiltDiagram, data: dict) -> dict:
     detected = float(t[hits[0]]) if hits.size else None
     slipping = np.flatnonzero(after & (np.abs(v_true) > deadband))
     arrested = None
-    if slipping.size and t[-1] - t[slipping[-1]] >= 0.2:
-        arrested = float(t[slipping[-1]])
+    if _dropped(built, data) or t[-1] < lift.start_s:
+        arrested = None
     elif not slipping.size:
         arrested = float(lift.start_s)
+    elif t[-1] - t[slipping[-1]] >= 0.2:
+        arrested = float(t[slipping[-1]])
     return {"detected": detected, "arrested": arrested}
 
 
@@ -470,10 +482,9 @@ def _metrics(built: BuiltDiagram, context: Context) -> dict:
     out["creep_after_arrest_m"] = (float(s[-1] - np.interp(t_stop, t, s))
                                    if events["arrested"] is not None else None)
     out["final_slip_velocity_m_per_s"] = float(np.mean(data["true_slip_velocity"][settle]))
-    lifted = lift_trajectory(lift).value(float(t[-1]))[0, 0]
     out["gripper_lift_m"] = float(data["gripper_z"][-1])
     out["bottle_lift_m"] = float(data["bottle_z"][-1])
-    out["dropped"] = bool(lifted > 0.01 and data["bottle_z"][-1] < 0.5 * lifted)
+    out["dropped"] = _dropped(built, data)
     if "estimates" in data:
         W, mu, kappa, th1, th2 = data["estimates"][:, -1]
         out["estimates_final"] = {"W_hat_N": float(W), "mu_hat": float(mu),

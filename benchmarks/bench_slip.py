@@ -1,0 +1,66 @@
+"""Benchmark: the slip diagram vs. the same plant with a constant gripper command.
+
+Both run the slip rig (plant, lift and its trajectory); the baseline replaces the sensors,
+the grasp law and the drive by a constant finger set point (the one that presses 1.05 N), so
+the ratio is the cost of the 1 kHz Python systems and their logs. Prints one JSON line per
+figure; the figure to quote is ``wall_ratio_slip_vs_plant`` (same run, same machine).
+
+    python benchmarks/bench_slip.py [--duration 7] [--bottle full] [--controller adaptive]
+"""
+
+import argparse
+
+import numpy as np
+from common import emit, run
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource
+
+from assistive_drake import build_diagram, load_scenario
+from assistive_drake.scenarios import slip
+from assistive_drake.station import BOTTLE_RADIUS_M
+
+
+def plant_with_constant_gripper_command(scenario):
+    """The slip rig's plant, lift and lift trajectory; the fingers held at a fixed set point."""
+    builder = DiagramBuilder()
+    station, lift = slip.add_slip_station(builder, scenario)
+    plant, s = station.plant, scenario.systems
+    n = plant.num_actuators(station.hand)
+    # Pads touch the bottle at q = gap/2 - r; press 1.05 N through the servo stiffness.
+    open_half_gap = 0.045
+    q = open_half_gap - BOTTLE_RADIUS_M + 1.05 / s.drive.finger_kp
+    command = builder.AddNamedSystem("gripper_constant_command",
+                                     ConstantVectorSource(np.r_[np.full(n, q), np.zeros(n)]))
+    builder.Connect(command.get_output_port(), plant.get_desired_state_input_port(station.hand))
+    source = builder.AddNamedSystem(
+        "lift_trajectory",
+        TrajectorySource(slip.lift_trajectory(s.lift), output_derivative_order=1))
+    builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(lift))
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    station.set_default_parameters(station.plant.GetMyMutableContextFromRoot(context))
+    return diagram, context
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=7.0)
+    parser.add_argument("--bottle", default="full", choices=("empty", "half", "full"))
+    parser.add_argument("--controller", default="adaptive", choices=slip.CONTROLLERS)
+    args = parser.parse_args()
+    scenario = load_scenario("slip")
+    scenario.bottle.fill, scenario.task.controller = args.bottle, args.controller
+    built = build_diagram(scenario)
+    emit(figure="slip_build_time_s", value=built.build_time_s)
+    wall_slip = run(built.diagram, built.create_context(), args.duration)
+    diagram, context = plant_with_constant_gripper_command(scenario)
+    wall_plant = run(diagram, context, args.duration)
+    emit(figure="slip_realtime_factor", value=args.duration / wall_slip, sim_s=args.duration,
+         wall_s=wall_slip, bottle=args.bottle, controller=args.controller)
+    emit(figure="plant_constant_gripper_command_realtime_factor",
+         value=args.duration / wall_plant, sim_s=args.duration, wall_s=wall_plant)
+    emit(figure="wall_ratio_slip_vs_plant", value=wall_slip / wall_plant)
+
+
+if __name__ == "__main__":
+    main()
