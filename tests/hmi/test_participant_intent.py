@@ -67,9 +67,9 @@ class Steps(LeafSystem):
 
     def __init__(self):
         super().__init__()
-        self.DeclareVectorOutputPort("p_WT", 3, lambda c, o: o.SetFromVector(
+        self.DeclareVectorOutputPort(name="p_WT", size=3, calc=lambda c, o: o.SetFromVector(
             [1.0 if c.get_time() >= 1.0 - 1e-9 else 0.0, 0, 0]))
-        self.DeclareVectorOutputPort("p_WG", 3, lambda c, o: o.SetFromVector(
+        self.DeclareVectorOutputPort(name="p_WG", size=3, calc=lambda c, o: o.SetFromVector(
             [2.0 if c.get_time() >= 2.0 - 1e-9 else 0.0, 0, 0]))
 
 
@@ -128,10 +128,10 @@ def test_closed_loop_with_a_perfect_interface_reaches_the_goal_and_triggers():
     class Cursor(LeafSystem):
         def __init__(self):
             super().__init__()
-            self.v = self.DeclareVectorInputPort("v", 3)
-            s = self.DeclareDiscreteState(np.array([0.4, -0.1, 0.9]))
-            self.DeclarePeriodicDiscreteUpdateEvent(0.02, 0.0, self.upd)
-            self.DeclareStateOutputPort("p", s)
+            self.v = self.DeclareVectorInputPort(name="v", size=3)
+            s = self.DeclareDiscreteState(vector=np.array([0.4, -0.1, 0.9]))
+            self.DeclarePeriodicDiscreteUpdateEvent(period_sec=0.02, offset_sec=0.0, update=self.upd)
+            self.DeclareStateOutputPort(name="p", state_index=s)
 
         def upd(self, ctx, ds):
             ds.set_value(ctx.get_discrete_state_vector().get_value()

@@ -25,7 +25,7 @@ class Replay(LeafSystem):
     def __init__(self, rows):
         super().__init__()
         self.rows = rows
-        self.DeclareVectorOutputPort("y", rows.shape[1], self.calc)
+        self.DeclareVectorOutputPort(name="y", size=rows.shape[1], calc=self.calc)
 
     def calc(self, ctx, out):
         out.SetFromVector(self.rows[min(int(round(ctx.get_time() / 0.02)), len(self.rows) - 1)])

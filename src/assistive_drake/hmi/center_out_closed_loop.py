@@ -116,9 +116,9 @@ class ClosedLoopCenterOut(LeafSystem):
         for name, size in (("p_WT", 3), ("p_WG", 3), ("trigger_cue", 1),
                            ("target_direction", d), ("alpha", 1), ("phase", 1),
                            ("progress", 4)):
-            self._groups[name] = self.DeclareDiscreteState(size)
+            self._groups[name] = self.DeclareDiscreteState(num_state_variables=size)
         # [step, trial, bins in this step, dwell bins]
-        self._internal = self.DeclareDiscreteState(4)
+        self._internal = self.DeclareDiscreteState(num_state_variables=4)
         self._command = self.DeclareVectorInputPort(name="velocity_command", size=d)
         self.DeclareInitializationDiscreteUpdateEvent(update=self._initialize)
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=bin_s, offset_sec=0.0,

@@ -182,7 +182,7 @@ class OpenLoopCenterOut(LeafSystem):
         self._groups = {}
         for name, size in (("p_WT", 3), ("p_WG", 3), ("trigger_cue", 1),
                            ("velocity_label", 3), ("phase", 1)):
-            self._groups[name] = self.DeclareDiscreteState(size)
+            self._groups[name] = self.DeclareDiscreteState(num_state_variables=size)
         self.DeclareInitializationDiscreteUpdateEvent(update=self._update)
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=bin_s, offset_sec=0.0,
                                                 update=self._update)

@@ -176,11 +176,11 @@ class FuzzyCommandInterpreter(LeafSystem):
         d = params.dims
         self._command = self.DeclareVectorInputPort(name="command", size=1)
         self._offset = self.DeclareVectorInputPort(name="offset", size=d)
-        self._v_state = self.DeclareDiscreteState(d)
-        self._trig_state = self.DeclareDiscreteState(1)
+        self._v_state = self.DeclareDiscreteState(num_state_variables=d)
+        self._trig_state = self.DeclareDiscreteState(num_state_variables=1)
         # [remaining move (dims), speed, last command code]
         self._internal = self.DeclareDiscreteState(
-            np.concatenate([np.zeros(d), [params.speed_mps, 0.0]]))
+            vector=np.concatenate([np.zeros(d), [params.speed_mps, 0.0]]))
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=params.bin_s, offset_sec=0.0,
                                                 update=self._update)
         self._velocity = self.DeclareStateOutputPort(name="velocity", state_index=self._v_state)

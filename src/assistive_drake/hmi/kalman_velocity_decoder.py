@@ -70,8 +70,8 @@ def KalmanVelocityDecoder_(T):
             self._counts = self.DeclareVectorInputPort(name="spike_counts",
                                                        size=params.n_units)
             # One discrete group (what Linearize needs): ξ, then P row-major (full filter).
-            self._state = self.DeclareDiscreteState(
-                np.zeros(d) if self._steady else np.concatenate([np.zeros(d), P0.reshape(-1)]))
+            self._state = self.DeclareDiscreteState(vector=(
+                np.zeros(d) if self._steady else np.concatenate([np.zeros(d), P0.reshape(-1)])))
             self.DeclarePeriodicDiscreteUpdateEvent(
                 period_sec=params.bin_s, offset_sec=0.0, update=self._update)
             if self._steady:

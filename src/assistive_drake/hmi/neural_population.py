@@ -155,10 +155,10 @@ class NeuralPopulation(LeafSystem):
         self._n = n
         self._velocity = self.DeclareVectorInputPort(name="velocity_intended", size=3)
         self._trigger = self.DeclareVectorInputPort(name="trigger_intended", size=1)
-        self._counts_state = self.DeclareDiscreteState(n)
+        self._counts_state = self.DeclareDiscreteState(num_state_variables=n)
         # Drift offsets: δb (N) then δm (N×3, row-major); then the bin counter.
-        self._drift_state = self.DeclareDiscreteState(4 * n)
-        self._bin_state = self.DeclareDiscreteState(1)
+        self._drift_state = self.DeclareDiscreteState(num_state_variables=4 * n)
+        self._bin_state = self.DeclareDiscreteState(num_state_variables=1)
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=params.bin_s, offset_sec=0.0, update=self._update)
         self._counts = self.DeclareStateOutputPort(

@@ -49,8 +49,8 @@ class ScriptedHmiSource(LeafSystem):
             raise ValueError(f"ScriptedHmiSource: bin_s must be > 0, got {bin_s!r}")
         self._t, self._v, self._trig, self._bin_s = t, v, trig, float(bin_s)
         dims = v.shape[1]
-        self._v_state = self.DeclareDiscreteState(dims)
-        self._trig_state = self.DeclareDiscreteState(1)
+        self._v_state = self.DeclareDiscreteState(num_state_variables=dims)
+        self._trig_state = self.DeclareDiscreteState(num_state_variables=1)
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=bin_s, offset_sec=0.0,
                                                 update=self._update)
         self._velocity = self.DeclareStateOutputPort(name="velocity", state_index=self._v_state)

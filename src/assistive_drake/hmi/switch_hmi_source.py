@@ -70,11 +70,11 @@ class SwitchHmiSource(LeafSystem):
         self._params = params = params or SwitchParams()
         params.check()
         self._command = self.DeclareVectorInputPort(name="command", size=1)
-        self._v_state = self.DeclareDiscreteState(params.dims)
-        self._trig_state = self.DeclareDiscreteState(1)
-        self._axis_state = self.DeclareDiscreteState(1)
+        self._v_state = self.DeclareDiscreteState(num_state_variables=params.dims)
+        self._trig_state = self.DeclareDiscreteState(num_state_variables=1)
+        self._axis_state = self.DeclareDiscreteState(num_state_variables=1)
         # [direction (−1, 0, +1), last command code]
-        self._internal = self.DeclareDiscreteState(2)
+        self._internal = self.DeclareDiscreteState(num_state_variables=2)
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=params.bin_s, offset_sec=0.0,
                                                 update=self._update)
         self._velocity = self.DeclareStateOutputPort(name="velocity", state_index=self._v_state)

@@ -226,11 +226,11 @@ class TriggerClassifier(LeafSystem):
         self._debounce, self._refractory_bins = _debounce(p)
         n = model.n_units
         self._counts = self.DeclareVectorInputPort(name="spike_counts", size=n)
-        self._trigger_state = self.DeclareDiscreteState(1)
-        self._posterior_state = self.DeclareDiscreteState(1)
-        self._buffer_state = self.DeclareDiscreteState(self._window * n)
+        self._trigger_state = self.DeclareDiscreteState(num_state_variables=1)
+        self._posterior_state = self.DeclareDiscreteState(num_state_variables=1)
+        self._buffer_state = self.DeclareDiscreteState(num_state_variables=self._window * n)
         # [bins seen, consecutive bins above threshold, refractory bins left]
-        self._counter_state = self.DeclareDiscreteState(3)
+        self._counter_state = self.DeclareDiscreteState(num_state_variables=3)
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=p.bin_s, offset_sec=0.0,
                                                 update=self._update)
         self._trigger = self.DeclareStateOutputPort(name="trigger",

@@ -164,11 +164,11 @@ class UdpHmiSource(LeafSystem):
         self._socket = sock
         self._buffer = bytearray(_MAX_DATAGRAM)
         d = params.dims
-        self._v_state = self.DeclareDiscreteState(d)
-        self._trig_state = self.DeclareDiscreteState(1)
-        self._stats_state = self.DeclareDiscreteState(len(_STATS))
+        self._v_state = self.DeclareDiscreteState(num_state_variables=d)
+        self._trig_state = self.DeclareDiscreteState(num_state_variables=1)
+        self._stats_state = self.DeclareDiscreteState(num_state_variables=len(_STATS))
         # [have a sequence number, last sequence number, time of the last accepted packet]
-        self._internal = self.DeclareDiscreteState(np.array([0.0, 0.0, -np.inf]))
+        self._internal = self.DeclareDiscreteState(vector=np.array([0.0, 0.0, -np.inf]))
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=params.bin_s, offset_sec=0.0,
                                                 update=self._update)
         self._velocity = self.DeclareStateOutputPort(name="velocity", state_index=self._v_state)
