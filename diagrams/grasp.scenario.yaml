@@ -11,7 +11,9 @@ directives:
 plant_config:
   time_step: 0.001
   discrete_contact_approximation: sap
-  contact_model: hydroelastic_with_fallback
+  # Point contact: 3.5× faster than hydroelastic with the compliant phalanges and bottle
+  # (hydroelastic_with_fallback also works; benchmarks/bench_grasp.py compares the two).
+  contact_model: point
 arm_model: arm7
 hand_model: hand5
 bottle:
@@ -45,11 +47,12 @@ systems:
     grasp_force: 2.0                    # N per fingertip
     closing_speed: 2.0                  # rad/s
   check:
-    gamma_lim_deg: 20.0                 # valid cone around the planned force
-    f_lim_low: -0.3                     # × ‖f_fd‖
+    gamma_lim_deg: 10.0                 # valid cone around the planned force
+    f_lim_low: -0.25                    # × ‖f_fd‖
     f_lim_high: 0.35                    # × ‖f_fd‖
-    contact_force: 0.4                  # N
-    gamma_out_deg: 45.0                 # pushed out: this far outside the cone, too weak
+    contact_force: 0.6                  # N
+    min_valid_fingers: 3                # of the four opposing the thumb
+    gamma_out_deg: 55.0                 # pushed out: this far outside the cone, too weak
 placement:
   offset_x: 0.0                         # m, along the bottle's axis (up)
   offset_y: 0.0                         # m, lateral (toward the four fingers +)

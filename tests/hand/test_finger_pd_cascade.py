@@ -8,7 +8,7 @@ from pydrake.systems.primitives import Linearize
 
 from assistive_drake.hand import FingerPdCascade, FingerPdCascade_, FingerPdCascadeParams
 
-from finger_fixtures import (GAINS, H, continuous_poles, discrete_model, finger_loop,
+from test_finger_rig import (GAINS, H, continuous_poles, discrete_model, finger_loop,
                              linearize_discrete)
 
 KP, KD, KT, KJ = [0.5, 0.25], [0.01, 0.002], 1.5, 0.002

@@ -1,4 +1,4 @@
-"""One finger joint with its cascade, drive and torque sensor, for the hand tests.
+"""The one-finger-joint rig of the hand tests: cascade, drive, torque sensor, a spring.
 
 The joint is a revolute joint carrying the inertia of hand5's proximal finger joint, in a
 discrete plant at 1 ms. Contact is an environment spring τ_e = −k_e q, applied to the plant as
@@ -132,3 +132,13 @@ def linearize_discrete(diagram, context):
     update = ad.EvalUniquePeriodicDiscreteUpdate(ctx)
     x_next = np.concatenate([update.get_vector(i).CopyToVector() for i in range(len(sizes))])
     return ExtractGradient(x_next)
+
+
+def test_rig_is_the_hand_written_loop():
+    """The rig's one-step map (AutoDiff of the diagram) is :func:`discrete_model`."""
+    for k_e in (0.0, 5.0):
+        diagram, _ = finger_loop(k_e=k_e)
+        A = linearize_discrete(diagram, diagram.CreateDefaultContext())
+        expected, _ = discrete_model(k_e=k_e)
+        np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(A)),
+                                   np.sort_complex(np.linalg.eigvals(expected)), atol=1e-9)

@@ -8,7 +8,7 @@ from pydrake.systems.primitives import Linearize
 
 from assistive_drake.hand import FingerTorqueSensor, FingerTorqueSensor_, FingerTorqueSensorParams
 
-from finger_fixtures import GAINS, finger_loop
+from test_finger_rig import GAINS, finger_loop
 
 H = 0.001
 

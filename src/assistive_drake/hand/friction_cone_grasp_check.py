@@ -35,25 +35,29 @@ class GraspState(enum.IntEnum):
 class FrictionConeGraspCheckParams:
     """Thresholds of :class:`FrictionConeGraspCheck` (see its docstring for how the defaults
     were chosen)."""
-    gamma_lim_deg: float = 20.0
+    gamma_lim_deg: float = 10.0
     """γ_lim: largest angle between the estimated and the desired fingertip force of a valid
     finger, deg."""
-    f_lim_low: float = -0.3
+    f_lim_low: float = -0.25
     """f_lim_low, as a fraction of ‖f_fd‖: a valid finger has f̃ > f_lim_low·‖f_fd‖ (less
     force and the object may slip)."""
     f_lim_high: float = 0.35
     """f_lim_high, as a fraction of ‖f_fd‖: a valid finger has f̃ < f_lim_high·‖f_fd‖ (more
     force: the object presses where the plan has no object)."""
-    contact_force: float = 0.4
-    """A finger is in contact when ‖f_ext‖ exceeds this, N (well above the sensor noise)."""
-    gamma_out_deg: float = 45.0
+    contact_force: float = 0.6
+    """A finger is in contact when ‖f_ext‖ exceeds this, N (the sensor noise maps to
+    ≈ 0.03 N; a finger that only grazes the object stays below)."""
+    min_valid_fingers: int = 3
+    """VALID needs the thumb and at least this many of the four opposing fingers valid."""
+    gamma_out_deg: float = 55.0
     """A finger pushes the object out when its force is this far outside the cone (γ̃ >=
     γ_out) and too small (f̃ <= f_lim_low·‖f_fd‖), deg."""
     filter_time_constant: float = 0.01
     """First-order low-pass on the measured torques, s."""
-    regularization: float = 0.002
+    regularization: float = 0.0005
     """λ of the damped least-squares J_f^{-T} (m): (J Jᵀ + λ² I)⁻¹ J τ, so a stretched,
-    singular finger gives a bounded estimate."""
+    singular finger gives a bounded estimate (at the grasp posture J's smallest singular
+    value is ≈ 8 mm, so the bias is ≈ (λ/8 mm)² = 0.4 %)."""
     period: float = 0.001
     """Period of the torque filter, s (the 1 kHz control kernel)."""
     estimate_period: float = 0.005
@@ -67,6 +71,8 @@ class FrictionConeGraspCheckParams:
         check_number(where, f"{key}.f_lim_high", self.f_lim_high, low=0.0, low_open=True)
         check_number(where, f"{key}.contact_force", self.contact_force, low=0.0,
                      low_open=True)
+        check_number(where, f"{key}.min_valid_fingers", self.min_valid_fingers, low=1,
+                     high=len(FINGERS) - 1)
         check_number(where, f"{key}.gamma_out_deg", self.gamma_out_deg,
                      low=self.gamma_lim_deg, high=180.0)
         check_number(where, f"{key}.filter_time_constant", self.filter_time_constant,
@@ -102,25 +108,45 @@ class FrictionConeGraspCheck(LeafSystem):
         f̃ = ‖f_ext‖ − ‖f_fd‖                                               (D11)
 
     with τ_f the measured joint torques (low-pass filtered) and f_fd the desired fingertip
-    force from the :class:`HandDriver`. A finger's force is valid when γ̃ < γ_lim and
-    f_lim_low < f̃ < f_lim_high: it lies in the cone around the planned force. The grasp state
+    force from the :class:`HandDriver` (J_f^{-T} τ_fd of the planned grasp). A finger's force
+    is *valid* when it lies in the cone around the planned force: γ̃ < γ_lim and
+    f_lim_low·‖f_fd‖ < f̃ < f_lim_high·‖f_fd‖ (the force limits are fractions of each finger's
+    desired force, since the thumb's is four times a finger's). The grasp state
     (:class:`GraspState`, the four situations of the paper's Fig. 4):
 
     * NO_CONTACT: no finger has ‖f_ext‖ > ``contact_force``;
-    * VALID: *every* finger (thumb and the four opposing fingers) is in contact and valid —
-      the object is between the fingers and enclosed as planned (force closure);
-    * PUSHED_OUT: otherwise, if the fingers' forces on the object add up to an outward push
-      Σ f_ext · ẑ > ``push_out_force`` (ẑ: the palm's approach axis, pointing out of the hand);
-    * NOT_ENCLOSED: otherwise (contact, but the object is not where the plan put it).
+    * VALID: the thumb and at least ``min_valid_fingers`` of the four opposing fingers are
+      valid — the object is between the thumb and the fingers and enclosed as planned (force
+      closure), one deviating finger tolerated;
+    * PUSHED_OUT: otherwise, if at least half of the fingers in contact push far outside
+      their cones with too little force (γ̃ >= γ_out and f̃ <= f_lim_low·‖f_fd‖): the object
+      sits at the fingertips, which press on its near side;
+    * NOT_ENCLOSED: otherwise (contact, but the object is not where the plan put it: it may
+      tilt or slip).
 
-    VALID needs all five fingers to push in their planned directions, the thumb against the
-    four others, so the check never reports it for an object that is not between the fingers.
+    VALID needs the thumb to push against at least three fingers in their planned directions,
+    so the check never reports it for an object that is not between the fingers.
 
     Why the torques tell the situations apart: the cascade makes each finger a spring K_P
-    toward q_fd, and the driver puts q_fd just beyond the planned contact posture, so at rest
-    τ_f = K_P (q_fd − q_stop): the estimated force depends only on where the object stopped the
-    finger. On the planned object f_ext = f_fd; further out (fingertips on the object's near
-    side) the force turns outward; no object, no force.
+    toward q_fd and the driver puts q_fd just beyond the planned contact, so at rest
+    τ_f = K_P (q_fd − q_stop): the estimate depends on where the object stopped the finger.
+    On the planned object f_ext = f_fd; further out the fingers close further before they
+    touch, so the force drops and turns; no object, no force. J_f is the fingertip's Jacobian
+    while the contacts lie along the phalanges, so f_ext is the fingertip force the torques
+    stand for, not the contact force itself; comparing it with f_fd computed the same way is
+    what makes the comparison meaningful.
+
+    How the defaults were chosen: from simulations of the grasp scenario
+    (``benchmarks/bench_grasp.py``; point contact) against the ground truth of
+    :func:`assistive_drake.scenarios.grasp.grasp_truth` (contacts beyond / on the near side of
+    the bottle's equator), 60 placements for calibration (seed 11; half near the aligned pose,
+    half across ±15 mm lateral, 0–90 mm depth, −10…+2 cm height, ±10° roll and pitch, all
+    three fills) and 60 for validation (seed 12). In valid grasps γ̃ stays below ≈ 9° and
+    ‖f_ext‖/‖f_fd‖ within 0.75–1.35 on all but occasionally one finger; with the bottle
+    20–30 mm further out than planned (contacts at the equator) γ̃ grows to 10–20°; fingers on
+    the near side of a pushed-out bottle show γ̃ of 55–70° at 0.4–0.65 of the desired force.
+    Agreement with the ground truth: 58/60 (calibration), 55/60 (validation); the misses sit
+    on the boundaries between situations. The paper's own limits were "empirically found".
 
     All outputs are discrete state, updated every ``period``: ``grasp_state`` (1: the
     GraspState value), ``contact_force`` (15: f_ext per finger, palm frame), ``force_angle``
@@ -144,6 +170,11 @@ class FrictionConeGraspCheck(LeafSystem):
         self._kin, self._params = kinematics, params
         self._context = kinematics.plant.CreateDefaultContext()
         self._finger_v = np.stack([kinematics.finger_v[f] for f in FINGERS])
+        self._thumb = FINGERS.index("thumb")
+        self._others = np.array([i for i in range(len(FINGERS)) if i != self._thumb])
+        if not (1 <= params.min_valid_fingers <= len(FINGERS) - 1):
+            raise ValueError(f"FrictionConeGraspCheck: min_valid_fingers must be in "
+                             f"1..{len(FINGERS) - 1}, got {params.min_valid_fingers}")
         self._decimation = max(1, int(round(params.estimate_period / params.period)))
         n, m = kinematics.num_joints, len(FINGERS)
         tc = params.filter_time_constant
@@ -208,7 +239,9 @@ class FrictionConeGraspCheck(LeafSystem):
         norm_fd = np.linalg.norm(f_fd, axis=1)
         gamma = np.full(len(FINGERS), np.pi)
         both = (norm_ext > 0) & (norm_fd > 0)
-        cosine = np.einsum("ij,ij->i", f_ext[both], f_fd[both]) / (norm_ext[both] * norm_fd[both])
+        with np.errstate(invalid="ignore"):  # non-finite input: never in a cone (NaN < x)
+            cosine = (np.einsum("ij,ij->i", f_ext[both], f_fd[both])
+                      / (norm_ext[both] * norm_fd[both]))
         gamma[both] = np.arccos(np.clip(cosine, -1.0, 1.0))
         f_tilde = norm_ext - norm_fd
         contact = norm_ext > p.contact_force
@@ -217,7 +250,7 @@ class FrictionConeGraspCheck(LeafSystem):
         low, high = p.f_lim_low * norm_fd, p.f_lim_high * norm_fd
         valid = (contact & (norm_fd > 0) & (gamma < np.radians(p.gamma_lim_deg))
                  & (f_tilde > low) & (f_tilde < high))
-        if np.all(valid):
+        if valid[self._thumb] and np.count_nonzero(valid[self._others]) >= p.min_valid_fingers:
             return GraspState.VALID, gamma, f_tilde
         pushing = contact & (gamma >= np.radians(p.gamma_out_deg)) & (f_tilde <= low)
         if 2 * np.count_nonzero(pushing) >= np.count_nonzero(contact):

@@ -11,7 +11,7 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from ..validation import check_number
+from ..validation import ScenarioError, check_number
 
 __all__ = ["SlipAdaptiveGraspController", "SlipAdaptiveGraspController_",
            "SlipAdaptiveGraspParams", "slip_law", "slip_lyapunov"]
@@ -65,7 +65,6 @@ class SlipAdaptiveGraspParams:
         for name in ("gamma1", "gamma2", "gamma3", "gamma4", "friction_min", "stiffness_min"):
             check_number(where, f"{key}.{name}", getattr(self, name), low=0.0, low_open=True)
         if len(self.initial_theta) != 2:
-            from ..validation import ScenarioError
             raise ScenarioError(f"{where}: {key}.initial_theta: expected 2 numbers "
                                 f"([W/m, mu/m]), got {len(self.initial_theta)}")
         for i, value in enumerate(self.initial_theta):

@@ -281,6 +281,59 @@ def set_placement(built: BuiltDiagram, context: Context, placement: GraspPlaceme
             built.scenario.bottle.fill = saved
 
 
+#: Placements that produce the four situations of the paper's Fig. 4 (with the default
+#: script): the aligned grasp; the bottle 35 mm further out than planned, so the fingers meet
+#: it at its equator; 70 mm out, so the fingertips press on its near side; 12 cm out, beyond
+#: the fingertips' reach.
+SITUATIONS = {
+    "valid": GraspPlacement(),
+    "not_enclosed": GraspPlacement(offset_z=0.035),
+    "pushed_out": GraspPlacement(offset_z=0.070),
+    "no_contact": GraspPlacement(offset_z=0.120),
+}
+
+
+@dataclasses.dataclass
+class PlacementRun:
+    """One simulated placement (:func:`run_placement`)."""
+    placement: GraspPlacement
+    fill: str
+    check: str
+    """The grasp check's state at the check time."""
+    truth: "GraspTruth"
+    gamma_deg: np.ndarray
+    force_error_N: np.ndarray
+    contact_force: np.ndarray
+    """f_ext, 5 × 3 (palm frame)."""
+    context: Context
+    wall_time_s: float
+
+
+def run_placement(built: BuiltDiagram, placement: GraspPlacement, fill: str = "half",
+                  until: float | None = None) -> PlacementRun:
+    """Simulates ``placement`` in ``built`` (a grasp diagram) until ``until`` (default: the
+    script's check time) and reads the grasp check and the ground truth there."""
+    import time
+    from pydrake.systems.analysis import Simulator
+    context = built.create_context()
+    set_placement(built, context, placement, fill)
+    simulator = Simulator(built.diagram, context)
+    simulator.Initialize()
+    start = time.perf_counter()
+    simulator.AdvanceTo(built.scenario.script.check_time if until is None else until)
+    wall = time.perf_counter() - start
+    check_system = built.hand["grasp_check"]
+    cc = check_system.GetMyContextFromRoot(context)
+    state = GraspState(int(round(check_system.get_output_port_grasp_state().Eval(cc)[0])))
+    return PlacementRun(
+        placement=placement, fill=fill, check=state.label, truth=grasp_truth(built, context),
+        gamma_deg=np.degrees(check_system.get_output_port_force_angle().Eval(cc)),
+        force_error_N=check_system.get_output_port_force_error().Eval(cc).copy(),
+        contact_force=check_system.get_output_port_contact_force().Eval(cc).reshape(
+            len(FINGERS), 3).copy(),
+        context=context, wall_time_s=wall)
+
+
 # Ground truth ----------------------------------------------------------------------------
 
 @dataclasses.dataclass
@@ -306,14 +359,16 @@ class GraspTruth:
     """The hand's total contact force on the bottle along the approach axis (+: outward)."""
 
 
-#: Ground truth (Fig. 4 of the paper, in the contacts' terms): VALID when all five fingers
-#: touch and each reaches at least TRUTH_WRAP_VALID radii beyond the equator (the object is
-#: enclosed) with the bottle within TRUTH_TILT_DEG of the stacking axis; PUSHED_OUT when every
-#: touching finger touches the near side only (wrap <= -TRUTH_WRAP_OUT: the forces push the
-#: object out of the hand); NOT_ENCLOSED otherwise.
+#: Ground truth (Fig. 4 of the paper, in the contacts' terms): VALID when the thumb and at
+#: least TRUTH_MIN_FINGERS of the four opposing fingers touch and every touching finger
+#: reaches at least TRUTH_WRAP_VALID radii beyond the bottle's equator (the object is enclosed)
+#: with the bottle within TRUTH_TILT_DEG of the stacking axis; PUSHED_OUT when every touching
+#: finger touches the near side only (wrap <= -TRUTH_WRAP_OUT: the forces push the object out
+#: of the hand); NOT_ENCLOSED otherwise.
 TRUTH_WRAP_VALID = 0.25
 TRUTH_WRAP_OUT = 0.25
 TRUTH_TILT_DEG = 10.0
+TRUTH_MIN_FINGERS = 3
 #: A finger touches when its contact forces on the bottle add up to more than this, N.
 TRUTH_TOUCH_N = 0.2
 
@@ -379,8 +434,8 @@ def grasp_truth(built: BuiltDiagram, context: Context) -> GraspTruth:
     between = "thumb" in touching and len(touching - {"thumb"}) > 0
     if not touching:
         situation = "no_contact"
-    elif (len(touching) == len(FINGERS) and tilt <= TRUTH_TILT_DEG
-          and min(wrap.values()) >= TRUTH_WRAP_VALID):
+    elif (between and len(touching - {"thumb"}) >= TRUTH_MIN_FINGERS
+          and tilt <= TRUTH_TILT_DEG and min(wrap.values()) >= TRUTH_WRAP_VALID):
         situation = "valid"
     elif max(wrap.values()) <= -TRUTH_WRAP_OUT:
         situation = "pushed_out"

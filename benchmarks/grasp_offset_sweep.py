@@ -1,0 +1,100 @@
+"""Grasp outcome against the lateral offset of the hand from the 7.2 cm bottle.
+
+For each lateral offset (the bottle's axis toward the four fingers, +, or the thumb, −) the
+grasp scenario approaches, closes and reads the grasp check; where the check says valid the
+arm also lifts the bottle 10 cm and the slip is measured. Prints one JSON line per offset and
+one with the range of offsets grasped validly; saves the figure (grasp outcome vs offset).
+
+    python benchmarks/grasp_offset_sweep.py [--from -12 --to 12 --step 1] [--fill half]
+        [--contact point|hydroelastic_with_fallback] [--no-lift] [--out out/grasp_offset_sweep.png]
+"""
+
+import argparse
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+
+from assistive_drake import build_diagram, load_scenario
+from assistive_drake.analysis import save_figure
+from assistive_drake.analysis.grasp_plots import plot_offset_sweep
+from assistive_drake.scenarios.grasp import GraspPlacement, bottle_in_hand, run_placement
+
+
+def emit(**fields):
+    print(json.dumps(fields), flush=True)
+
+
+def valid_range(offsets, states):
+    """The contiguous run of 'valid' around the offset nearest 0 (None if it is not valid)."""
+    offsets = np.asarray(offsets)
+    k = int(np.argmin(np.abs(offsets)))
+    if states[k] != "valid":
+        return None
+    lo = hi = k
+    while lo > 0 and states[lo - 1] == "valid":
+        lo -= 1
+    while hi < len(states) - 1 and states[hi + 1] == "valid":
+        hi += 1
+    return float(offsets[lo]), float(offsets[hi])
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--from", dest="start", type=float, default=-12.0, help="mm")
+    parser.add_argument("--to", dest="stop", type=float, default=12.0, help="mm")
+    parser.add_argument("--step", type=float, default=1.0, help="mm")
+    parser.add_argument("--fill", default="half")
+    parser.add_argument("--contact", default=None, help="plant_config.contact_model")
+    parser.add_argument("--no-lift", action="store_true")
+    parser.add_argument("--out", type=Path, default=Path("out/grasp_offset_sweep.png"))
+    args = parser.parse_args()
+
+    scenario = load_scenario("grasp")
+    if args.contact:
+        scenario.plant_config.contact_model = args.contact
+    scenario.recording.html = False
+    built = build_diagram(scenario)
+    script = scenario.script
+    offsets = np.arange(args.start, args.stop + 1e-9, args.step)
+    check, truth, slip, axis = [], [], [], []
+    for offset in offsets:
+        placement = GraspPlacement(offset_y=offset / 1000.0)
+        run = run_placement(built, placement, args.fill)
+        lift_slip = float("nan")
+        if run.check == "valid" and not args.no_lift:
+            lifted = run_placement(built, placement, args.fill, until=script.end)
+            plant = built.station.plant
+            x0 = built.logs["state"].FindLog(lifted.context)
+            t = x0.sample_times()
+            k0 = int(np.searchsorted(t, script.check_time))
+            X0 = bottle_in_hand(built, x0.data()[:, k0])
+            X1 = bottle_in_hand(built, plant.GetPositionsAndVelocities(
+                plant.GetMyContextFromRoot(lifted.context)))
+            lift_slip = 1000 * float(np.linalg.norm(X1.translation() - X0.translation()))
+        check.append(run.check)
+        truth.append(run.truth.situation)
+        slip.append(lift_slip)
+        axis.append(1000 * run.truth.axis_offset)
+        emit(figure="grasp_offset", offset_y_mm=float(offset), check=run.check,
+             truth=run.truth.situation, touching=run.truth.touching,
+             bottle_axis_mm=np.round(1000 * run.truth.axis_offset, 2).tolist(),
+             lift_slip_mm=None if np.isnan(lift_slip) else round(lift_slip, 3),
+             wall_s=round(run.wall_time_s, 3))
+    rng_check = valid_range(offsets, check)
+    rng_truth = valid_range(offsets, truth)
+    emit(figure="valid_lateral_offset_range_mm", check=rng_check, truth=rng_truth,
+         step_mm=args.step, fill=args.fill, contact_model=scenario.plant_config.contact_model,
+         agreement=float(np.mean([a == b for a, b in zip(check, truth)])))
+    fig = plot_offset_sweep(offsets, check, truth, lift_slip_mm=np.array(slip),
+                            axis_mm=np.array(axis).T, valid_range_mm=rng_check,
+                            title=f"7.2 cm bottle ({args.fill}), 8 cm aperture: grasp outcome "
+                                  f"vs lateral offset ({scenario.plant_config.contact_model} "
+                                  f"contact)")
+    path = save_figure(fig, args.out)
+    emit(figure="offset_sweep_figure", path=str(path))
+
+
+if __name__ == "__main__":
+    main()
