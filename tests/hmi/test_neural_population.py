@@ -48,7 +48,7 @@ def test_counts_are_the_hand_computed_poisson_draws():
     t = pop.tuning
     lam = t.baseline_hz + t.tuning_hz @ (v / p.velocity_scale_mps) + t.grasp_hz * trig
     for k in range(3):
-        rng = population_rng(7, 2, k)
+        rng = population_rng(7, 2, 0, k)
         lam_k = lam + p.noise_hz * rng.standard_normal(8)
         expected = rng.poisson(np.maximum(lam_k, 0.0) * p.bin_s)
         ctx.SetDiscreteState(pop.EvalUniquePeriodicDiscreteUpdate(ctx))
@@ -85,6 +85,11 @@ def test_simulation_is_bit_identical_to_encode_and_reproducible():
     K = runs[0].shape[0] - 1
     offline = NeuralPopulation(p).encode(np.tile([0.05, 0.02, -0.01], (K, 1)), np.ones(K))
     np.testing.assert_array_equal(runs[0][1:], offline)  # the output lags by one bin
+    # Another session of the same participant: the same neurons, other spikes.
+    other = NeuralPopulation(NeuralPopulationParams(n_channels=12, n_tuned=4, seed=3, session=1))
+    np.testing.assert_array_equal(other.tuning.tuning_hz, NeuralPopulation(p).tuning.tuning_hz)
+    assert not np.array_equal(
+        other.encode(np.tile([0.05, 0.02, -0.01], (K, 1)), np.ones(K)), offline)
 
 
 def test_drift_moves_the_tuning():
@@ -105,6 +110,7 @@ def test_drift_moves_the_tuning():
     ("n_tuned", 97, "n_tuned"), ("modulation_hz", -1.0, "modulation_hz"),
     ("bin_s", 0.0, "bin_s"), ("baseline_hz", [5.0], "baseline_hz"),
     ("velocity_scale_mps", float("nan"), "velocity_scale_mps"), ("seed", -1, "seed"),
+    ("session", 1.5, "session"),
 ])
 def test_bad_params_are_one_line_errors(field, value, fragment):
     p = NeuralPopulationParams()

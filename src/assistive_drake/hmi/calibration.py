@@ -108,9 +108,15 @@ class SessionLog:
         return float(self.t[-1] - self.t[0]) / 60.0 if self.t.size > 1 else 0.0
 
 
+def _session(seed: int, index: int) -> int:
+    """Recording-session number (the spikes' seed) of session ``index`` of a procedure run
+    with ``seed``: calibrate uses 0 (open loop), 1… (closed-loop runs), evaluate 999."""
+    return 1000 * int(seed) + int(index)
+
+
 def run_session(task, participant: SimulatedParticipantParams,
                 decoder: KalmanDecoderParams | None = None, trigger: TriggerModel | None = None,
-                *, steady_state: bool = False) -> SessionLog:
+                *, steady_state: bool = False, session: int | None = None) -> SessionLog:
     """Simulates one session kinematically and logs it (see the module docstring).
 
     Args:
@@ -118,7 +124,12 @@ def run_session(task, participant: SimulatedParticipantParams,
             only listens) or a :class:`ClosedLoopCenterOut` (needs ``decoder``: the cursor
             moves with the error-attenuated decoded velocity; runs until all trials are done).
         participant: the participant (seeded: the same params, the same neurons and spikes).
+        session: if given, replaces ``participant.population.session`` (new spikes, the same
+            neurons).
     """
+    if session is not None:
+        participant = dataclasses.replace(participant, population=dataclasses.replace(
+            participant.population, session=int(session)))
     participant.check()
     bin_s = participant.population.bin_s
     closed = isinstance(task, ClosedLoopCenterOut)
@@ -238,7 +249,8 @@ def calibrate(params: CalibrationParams | None = None,
               participant: SimulatedParticipantParams | None = None,
               seed: int = 0) -> CalibrationResult:
     """The open-loop then closed-loop calibration (module docstring). ``seed`` seeds the
-    target orders (the participant keeps its own seed: the same person every session)."""
+    target orders and the recording sessions' spikes (the participant keeps its own seed,
+    ``participant.population.seed``: the same neurons every session)."""
     params = params if params is not None else CalibrationParams()
     participant = participant if participant is not None else SimulatedParticipantParams()
     params.check()
@@ -247,7 +259,7 @@ def calibrate(params: CalibrationParams | None = None,
     bin_s = participant.population.bin_s
     layout = dataclasses.replace(params.layout, dims=params.dims)
     task = OpenLoopCenterOut(layout, dataclasses.replace(params.open_loop, seed=seed), bin_s)
-    open_log = run_session(task, participant)
+    open_log = run_session(task, participant, session=_session(seed, 0))
     sessions = [(open_log["velocity_label"], open_log["spike_counts"],
                  open_log["trigger_cue"][:, 0])]
     decoder, trigger = _fit(params, sessions, bin_s)
@@ -257,7 +269,8 @@ def calibrate(params: CalibrationParams | None = None,
         alpha = [r / R, (r + 1) / R] if params.closed_loop.trials > 1 else [(r + 1) / R] * 2
         cl = dataclasses.replace(params.closed_loop, alpha=alpha, seed=seed * 1000 + r + 1)
         log = run_session(ClosedLoopCenterOut(layout, cl, bin_s), participant, decoder,
-                          trigger, steady_state=params.steady_state)
+                          trigger, steady_state=params.steady_state,
+                          session=_session(seed, r + 1))
         runs.append(log)
         progress = log["progress"][-1]
         history.append({
@@ -279,13 +292,15 @@ def evaluate(decoder: KalmanDecoderParams, trigger: TriggerModel | None,
              layout: CenterOutLayout | None = None, open_loop: OpenLoopParams | None = None,
              seed: int = 1_000_000, steady_state: bool = False) -> dict:
     """A held-out open-loop session through the decoder (and trigger): correlations per axis of
-    decoded vs intended velocity, and the trigger's sensitivity and false triggers/min."""
+    decoded vs intended velocity, and the trigger's sensitivity and false triggers/min.
+    ``seed`` seeds its target order and its spikes (a session no calibration records)."""
     participant = participant if participant is not None else SimulatedParticipantParams()
     dims = decoder.dims if dims is None else dims
     layout = dataclasses.replace(layout or CenterOutLayout(), dims=dims)
     ol = dataclasses.replace(open_loop or OpenLoopParams(), seed=seed)
     log = run_session(OpenLoopCenterOut(layout, ol, participant.population.bin_s),
-                      participant, decoder, trigger, steady_state=steady_state)
+                      participant, decoder, trigger, steady_state=steady_state,
+                      session=_session(seed, 999))
     out = {"correlation": axis_correlations(log["velocity_decoded"],
                                             log["velocity_intended"]).tolist(),
            "minutes": log.minutes, "log": log}
@@ -334,7 +349,9 @@ def decoding_vs_units(dims: int, units, *, participant_seeds=(0, 1, 2),
     for n in units:
         for seed in participant_seeds:
             pop = dataclasses.replace(participant.population, n_tuned=int(n), seed=int(seed))
-            z_train, z_test = encode_session(train, pop), encode_session(test, pop)
+            z_train = encode_session(train, dataclasses.replace(pop, session=_session(0, 0)))
+            z_test = encode_session(test, dataclasses.replace(
+                pop, session=_session(1_000_000, 999)))
             decoder = _fit_decoder(params, [(train["velocity_label"], z_train, None)], bin_s)
             decoded = decode_counts(decoder, z_test)
             # decode_counts row k = the decoder's output one bin after reading row k.

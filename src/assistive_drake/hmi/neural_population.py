@@ -48,7 +48,10 @@ class NeuralPopulationParams:
     bin_s: float = 0.02
     """Bin width (the decoder's period), s."""
     seed: int = 0
-    """Seeds the tuning and the spikes (``numpy.random.default_rng([seed, stream, bin])``)."""
+    """Seeds the tuning: the same seed, the same neurons (the same participant)."""
+    session: int = 0
+    """Seeds the spikes and the drift of one recording session, with ``seed``: bin k draws
+    from ``numpy.random.default_rng([seed, 2, session, k])`` (a new session, new noise)."""
 
     def check(self, where: str = "NeuralPopulationParams", key: str = "") -> None:
         """One-line :class:`~assistive_drake.ScenarioError` (a ``ValueError``) for a bad value."""
@@ -68,8 +71,10 @@ class NeuralPopulationParams:
         check_number(where, f"{p}bin_s", self.bin_s, low=0.0, low_open=True)
         if int(self.n_channels) != self.n_channels or int(self.n_tuned) != self.n_tuned:
             raise ValueError(f"{where}: {p}n_channels and n_tuned must be integers")
-        if not isinstance(self.seed, int) or self.seed < 0:
-            raise ValueError(f"{where}: {p}seed: expected an integer >= 0, got {self.seed!r}")
+        for name in ("seed", "session"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or value < 0:
+                raise ValueError(f"{where}: {p}{name}: expected an integer >= 0, got {value!r}")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -137,7 +142,8 @@ class NeuralPopulation(LeafSystem):
         δb_i, δm_i ← random walks (drift), std drift·√(bin_s/60 s) per bin
 
     with v the intended TCP velocity (3, m/s) and trigger ∈ {0, 1} the intended grasp. The
-    counts of bin k are drawn from ``default_rng([seed, 2, k])``, so a run is reproducible bit
+    counts of bin k are drawn from ``default_rng([seed, 2, session, k])``, so a run is
+    reproducible bit
     for bit whatever the simulator does in between, and :meth:`encode` (a whole recorded
     intention at once, for fast offline studies) gives exactly the counts of a simulation.
     The counts are state (output = the last bin), so they lag the intention they encode by one
@@ -194,7 +200,7 @@ class NeuralPopulation(LeafSystem):
     def _step(self, k: int, velocity, trigger, drift):
         """One bin: (counts, new drift). The single place the bin's randomness is drawn."""
         p = self._params
-        rng = population_rng(p.seed, _BIN_STREAM, k)
+        rng = population_rng(p.seed, _BIN_STREAM, p.session, k)
         lam = self.rates(velocity, trigger, drift)
         lam = lam + p.noise_hz * rng.standard_normal(self._n)
         counts = rng.poisson(np.maximum(lam, 0.0) * p.bin_s).astype(float)
