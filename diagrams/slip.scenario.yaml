@@ -13,7 +13,7 @@ plant_config:
   # `sap` (default relaxation time) a pad sliding along the bottle makes it rattle at 1 ms.
   discrete_contact_approximation: similar
   contact_model: hydroelastic_with_fallback
-  stiction_tolerance: 0.0001     # m/s: Drake's regularised stiction (a held bottle creeps)
+  stiction_tolerance: 0.00001    # m/s: Drake's regularised stiction; a held bottle creeps at ~0.03 mm/s
 arm_model: ""                    # no arm: the gripper hangs from a lift (scenarios/slip.py)
 hand_model: gripper2
 bottle:
@@ -54,7 +54,7 @@ systems:
     offset_N: 0.0
   slip_sensor:
     finger_frame: left_pad
-    deadband: 0.0005             # m/s: the sensor's resolution (above the creep of a held bottle)
+    deadband: 0.0005             # m/s: resolution, 10x the creep of the held bottle
     noise_std: 0.0001            # m/s
     dropout_rate: 0.0
     dropout_duration_s: 0.02

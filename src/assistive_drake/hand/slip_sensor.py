@@ -37,7 +37,9 @@ class SlipSensorParams:
     deadband: float = 5.0e-4
     """Resolution, m/s: readings within ±deadband read 0 and larger ones are reduced by it
     (a dead zone). It must exceed the creep of a held object in Drake's regularised friction
-    (≈ 0.1–0.4 mm/s in this rig), or creep would wind the estimates up."""
+    plus the noise, or creep would wind the estimates up: in the slip rig a bottle held 5%
+    above its minimum force creeps at ≈ 0.03 mm/s with a stiction tolerance of 1e-5 m/s
+    (≈ 0.3 mm/s with Drake's default 1e-4 m/s)."""
     noise_std: float = 1.0e-4
     """Standard deviation of the white Gaussian noise added before the dead zone, m/s."""
     dropout_rate: float = 0.0

@@ -23,18 +23,18 @@ Contact: hydroelastic with the ``similar`` discrete approximation (Hunt–Crossl
 of the models, solved by Drake's SAP solver): under SAP, which ignores the models'
 Hunt–Crossley dissipation and uses its default relaxation time, a pad sliding along the bottle
 at more than ≈ 2 cm/s sets the bottle rattling between the pads at a 1 ms step (not at
-0.25 ms), a numerical artefact.
+0.25 ms), a numerical artefact. The stiction tolerance is 1e-5 m/s: with Drake's default
+1e-4 a held bottle creeps at ≈ 0.3 mm/s, close to the slip sensor's 0.5 mm/s resolution.
 """
 
 import dataclasses
-import math
 
 import numpy as np
 from matplotlib.figure import Figure
 from pydrake.geometry import Meshcat
 from pydrake.multibody.parsing import ModelDirectives, ProcessModelDirectives
 from pydrake.multibody.plant import (AddMultibodyPlant, CalcContactFrictionFromSurfaceProperties,
-                                     CoulombFriction, MultibodyPlant)
+                                     CoulombFriction)
 from pydrake.multibody.tree import PdControllerGains, PrismaticJoint, SpatialInertia
 from pydrake.polynomial import Polynomial
 from pydrake.systems.framework import Context, DiagramBuilder
