@@ -90,3 +90,16 @@ def test_bad_params():
         calibrate(CalibrationParams(dims=4))
     with pytest.raises(ValueError, match="fit_step_s"):
         calibrate(CalibrationParams(fit_step_s=0.0))
+
+
+def test_session_starts_at_rest():
+    """The participant sees the cursor at home from the first bin: no intention before the
+    first target is shown (1 s) and perceived (+ 0.3 s reaction time) — but for a tiny pull
+    back home when it sees the cursor start to leave (0.2 s visual delay) before it has
+    perceived the new target."""
+    from assistive_drake.hmi import OpenLoopCenterOut, SimulatedParticipantParams, run_session
+    log = run_session(OpenLoopCenterOut(params=OpenLoopParams(blocks=1)),
+                      SimulatedParticipantParams())
+    np.testing.assert_array_equal(log["velocity_intended"][log.t < 1.2], 0.0)
+    assert np.abs(log["velocity_intended"][log.t < 1.3]).max() < 1e-4
+    assert np.abs(log["velocity_intended"][log.t < 2.0]).max() > 0.01

@@ -112,15 +112,15 @@ class ClosedLoopCenterOut(LeafSystem):
                       "grasp": b(params.grasp_s), "limit": max(1, b(params.time_limit_s)),
                       "dwell": max(1, b(params.dwell_s))}
         d = layout.dims
-        self._groups = {}
-        for name, size in (("p_WT", 3), ("p_WG", 3), ("trigger_cue", 1),
-                           ("target_direction", d), ("alpha", 1), ("phase", 1),
-                           ("progress", 4)):
-            self._groups[name] = self.DeclareDiscreteState(num_state_variables=size)
+        # The default state: resting at home before the first trial.
+        initial = {"p_WT": self._home, "p_WG": self._home, "trigger_cue": [0.0],
+                   "target_direction": np.zeros(d), "alpha": [params.alpha_of_trial(0)],
+                   "phase": [_PUBLIC[_START]], "progress": np.zeros(4)}
+        self._groups = {name: self.DeclareDiscreteState(vector=np.asarray(value, float))
+                        for name, value in initial.items()}
         # [step, trial, bins in this step, dwell bins]
-        self._internal = self.DeclareDiscreteState(num_state_variables=4)
+        self._internal = self.DeclareDiscreteState(vector=np.array([_START, 0.0, 0.0, 0.0]))
         self._command = self.DeclareVectorInputPort(name="velocity_command", size=d)
-        self.DeclareInitializationDiscreteUpdateEvent(update=self._initialize)
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=bin_s, offset_sec=0.0,
                                                 update=self._update)
         self._outputs = {name: self.DeclareStateOutputPort(name=name, state_index=index)
@@ -175,9 +175,6 @@ class ClosedLoopCenterOut(LeafSystem):
         for name, value in values.items():
             ds.get_mutable_vector(self._groups[name]).SetFromVector(value)
         ds.get_mutable_vector(self._internal).SetFromVector([step, trial, elapsed, dwell])
-
-    def _initialize(self, context, discrete_state):
-        self._write(discrete_state, _START, 0, 0, 0, self._home.copy(), [0, 0, 0, 0])
 
     def _update(self, context, discrete_state):
         step, trial, elapsed, dwell = (int(x) for x in

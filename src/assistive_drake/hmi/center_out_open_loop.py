@@ -171,7 +171,8 @@ class OpenLoopCenterOut(LeafSystem):
     center on the way back), ``trigger_cue`` = 1 while the hand is closed for grasp training,
     ``velocity_label`` the cursor's velocity (3, the training states ξ of D15, D16) and
     ``phase`` one of ``PHASE_REST, PHASE_OUT, PHASE_BACK, PHASE_GRASP``. Outputs are state,
-    updated every ``bin_s`` with the schedule at the update time.
+    updated every ``bin_s`` with the schedule at the update time (the default state is the
+    schedule at t = 0).
     """
 
     def __init__(self, layout: CenterOutLayout | None = None,
@@ -179,11 +180,12 @@ class OpenLoopCenterOut(LeafSystem):
         super().__init__()
         self._schedule = OpenLoopSchedule(layout or CenterOutLayout(), params or OpenLoopParams())
         check_number("OpenLoopCenterOut", "bin_s", bin_s, low=0.0, low_open=True)
+        # The default state is the schedule at t = 0 (what the participant sees first).
+        p, goal, cue, v, phase, _ = self._schedule.at(0.0)
         self._groups = {}
-        for name, size in (("p_WT", 3), ("p_WG", 3), ("trigger_cue", 1),
-                           ("velocity_label", 3), ("phase", 1)):
-            self._groups[name] = self.DeclareDiscreteState(num_state_variables=size)
-        self.DeclareInitializationDiscreteUpdateEvent(update=self._update)
+        for name, value in (("p_WT", p), ("p_WG", goal), ("trigger_cue", [cue]),
+                            ("velocity_label", v), ("phase", [phase])):
+            self._groups[name] = self.DeclareDiscreteState(vector=np.asarray(value, float))
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=bin_s, offset_sec=0.0,
                                                 update=self._update)
         self._outputs = {name: self.DeclareStateOutputPort(name=name, state_index=index)
