@@ -3,21 +3,33 @@
 Both run the slip rig (plant, lift and its trajectory); the baseline replaces the sensors,
 the grasp law and the drive by a constant finger set point (the one that presses 1.05 N), so
 the ratio is the cost of the 1 kHz Python systems and their logs. Prints one JSON line per
-figure; the figure to quote is ``wall_ratio_slip_vs_plant`` (same run, same machine).
+figure; the figure to quote is ``wall_ratio_slip_vs_plant`` (same run, same machine), with
+``cpu_ratio_slip_vs_plant`` beside it (process CPU time, less sensitive to other load).
 
     python benchmarks/bench_slip.py [--duration 7] [--bottle full] [--controller adaptive]
 """
 
 import argparse
+import time
 
 import numpy as np
-from common import emit, run
+from common import emit
+from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource
 
 from assistive_drake import build_diagram, load_scenario
 from assistive_drake.scenarios import slip
 from assistive_drake.station import BOTTLE_RADIUS_M
+
+
+def run(diagram, context, duration):
+    """(wall, CPU) seconds of simulating ``duration`` (CPU time is robust to a shared machine)."""
+    simulator = Simulator(diagram, context)
+    simulator.Initialize()
+    wall, cpu = time.perf_counter(), time.process_time()
+    simulator.AdvanceTo(duration)
+    return time.perf_counter() - wall, time.process_time() - cpu
 
 
 def plant_with_constant_gripper_command(scenario):
@@ -52,14 +64,16 @@ def main():
     scenario.bottle.fill, scenario.task.controller = args.bottle, args.controller
     built = build_diagram(scenario)
     emit(figure="slip_build_time_s", value=built.build_time_s)
-    wall_slip = run(built.diagram, built.create_context(), args.duration)
+    wall_slip, cpu_slip = run(built.diagram, built.create_context(), args.duration)
     diagram, context = plant_with_constant_gripper_command(scenario)
-    wall_plant = run(diagram, context, args.duration)
+    wall_plant, cpu_plant = run(diagram, context, args.duration)
     emit(figure="slip_realtime_factor", value=args.duration / wall_slip, sim_s=args.duration,
-         wall_s=wall_slip, bottle=args.bottle, controller=args.controller)
+         wall_s=wall_slip, cpu_s=cpu_slip, bottle=args.bottle, controller=args.controller)
     emit(figure="plant_constant_gripper_command_realtime_factor",
-         value=args.duration / wall_plant, sim_s=args.duration, wall_s=wall_plant)
+         value=args.duration / wall_plant, sim_s=args.duration, wall_s=wall_plant,
+         cpu_s=cpu_plant)
     emit(figure="wall_ratio_slip_vs_plant", value=wall_slip / wall_plant)
+    emit(figure="cpu_ratio_slip_vs_plant", value=cpu_slip / cpu_plant)
 
 
 if __name__ == "__main__":
