@@ -23,6 +23,13 @@ class SlipAdaptiveGraspParams:
 
     Units: v in m/s, forces in N, μ dimensionless (the friction force of the whole grasp is
     μ·F_a, so for two pads μ = 2μ_c), κ in N/m (Ḟ_a = κ v_g).
+
+    The defaults are tuned on the Drake slip rig (``scenarios/slip.py``): γ₁ stops a full
+    bottle within ≈ 2 mm; k₁ is small because when the bottle sticks its slip velocity drops
+    to 0 in a step and k₁v/μ̂ then makes F_d jump (k₁ = 30 gave a stick–slip limit cycle);
+    γ₃, γ₄ are small because while the bottle stands on the table or sticks the plant is not
+    the sliding model, and fast κ̂, θ̂ adaptation drove κ̂ to its bound (loop gain ×16, force
+    oscillation). The Lyapunov property holds for any positive gains (tests: ideal model).
     """
     k1: float = 10.0
     """Slip-velocity feedback in the desired force, N·s/m (F_d = μ̂⁻¹(Ŵ + k₁v))."""
