@@ -23,10 +23,16 @@ from pydrake.systems.sensors import CameraInfo, RgbdSensor
 from ..validation import ScenarioError, check_number
 
 __all__ = ["CameraParams", "PinholeCamera", "StereoRigParams", "add_rgb_camera",
-           "ensure_vtk_renderer", "look_at_rotation", "RENDERER_NAME"]
+           "ensure_vtk_renderer", "look_at_rotation", "RENDERER_NAME", "RENDER_PIXEL_OFFSET"]
 
 #: The renderer every camera of this package uses (RenderEngineVtk renders headless).
 RENDERER_NAME = "vtk"
+#: RenderEngineVtk's images have their principal point half a pixel up and left of
+#: CameraInfo's (c_x, c_y) = (w/2 − 0.5, h/2 − 0.5): a square centred on the optical axis
+#: renders centred on (w/2 − 1, h/2 − 1) in pixel-centre coordinates (measured; see
+#: tests/perception/test_camera.py). Perception's camera model uses the rendered principal
+#: point, as a calibration of the rendered camera would.
+RENDER_PIXEL_OFFSET = 0.5
 
 
 def look_at_rotation(position, target, up=(0.0, 0.0, 1.0)) -> RotationMatrix:
@@ -64,15 +70,17 @@ class PinholeCamera:
 
     @property
     def cx(self) -> float:
-        return self.info.center_x()
+        """Principal point of the rendered images, px (see :data:`RENDER_PIXEL_OFFSET`)."""
+        return self.info.center_x() - RENDER_PIXEL_OFFSET
 
     @property
     def cy(self) -> float:
-        return self.info.center_y()
+        return self.info.center_y() - RENDER_PIXEL_OFFSET
 
     @property
     def K(self) -> np.ndarray:
-        return self.info.intrinsic_matrix()
+        """The intrinsic matrix of the rendered images (what a calibration would find)."""
+        return np.array([[self.f, 0.0, self.cx], [0.0, self.f, self.cy], [0.0, 0.0, 1.0]])
 
     def project(self, p_P) -> np.ndarray:
         """Pixel coordinates (u, v) of points in P (shape (3,) or (n, 3)); NaN behind."""

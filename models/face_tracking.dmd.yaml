@@ -1,0 +1,54 @@
+# The face-tracking scene: the workcell's table and arm7 + hand5, with the articulated user
+# (head on PD slides) seated across at x = 0.95 facing the arm. The arm starts with the open
+# hand in front of and below the user's mouth (fingers up), out of the stereo cameras' view of
+# the head's top.
+# World frame: origin on the floor below the table's centre, z up; the user sits at +x.
+directives:
+- add_model:
+    name: table
+    file: package://assistive_drake/table.sdf
+- add_weld:
+    parent: world
+    child: table::table_link
+
+- add_frame:
+    name: arm_mount
+    X_PF:
+      base_frame: table::top_center
+      translation: [0.30, -0.36, 0.0]
+      rotation: !Rpy {deg: [0.0, 0.0, 90.0]}
+- add_model:
+    name: arm7
+    file: package://assistive_drake/arm7.sdf
+    # TCP at (0.678, 0.0, 1.08): 16 cm before and 8 cm below the mouth, fingers up.
+    default_joint_positions:
+      joint1: [0.132]
+      joint2: [1.595]
+      joint3: [-1.098]
+      joint4: [-1.62]
+      joint5: [-1.076]
+      joint6: [1.617]
+      joint7: [0.0]
+- add_weld:
+    parent: arm_mount
+    child: arm7::base
+
+- add_model:
+    name: hand5
+    file: package://assistive_drake/hand5.sdf
+- add_weld:
+    parent: arm7::flange
+    child: hand5::mount
+
+- add_frame:
+    name: user_seat
+    X_PF:
+      base_frame: world
+      translation: [0.95, 0.0, 0.0]
+      rotation: !Rpy {deg: [0.0, 0.0, 180.0]}
+- add_model:
+    name: seated_user
+    file: package://assistive_drake/seated_user_articulated.sdf
+- add_weld:
+    parent: user_seat
+    child: seated_user::user_body
