@@ -82,3 +82,49 @@ def test_joystick_events_from_a_device_file(tmp_path):
         assert stick.sample()[1] is False
     finally:
         stick.close()
+
+
+def test_keyboard_mode_on_a_real_terminal():
+    """hmi-send in a pseudo-terminal: 'w' moves +x, space triggers, 'q' quits."""
+    import os
+    import pty
+    import socket
+    import subprocess
+    import time
+
+    from assistive_drake.hmi import parse_packet
+
+    rx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    rx.bind(("127.0.0.1", 0))
+    rx.settimeout(10.0)
+    master, slave = pty.openpty()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "assistive_drake.cli", "hmi-send", "--port",
+         str(rx.getsockname()[1]), "--rate", "100", "--speed", "0.05", "--duration", "20"],
+        stdin=slave, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    os.close(slave)
+    try:
+        packets = [parse_packet(rx.recv(64))[0]]          # it is running
+        os.write(master, b"w")
+        time.sleep(0.2)
+        os.write(master, b" ")
+        time.sleep(0.2)
+        os.write(master, b"q")
+        assert proc.wait(timeout=10) == 0
+        rx.settimeout(0.5)
+        while True:
+            try:
+                packets.append(parse_packet(rx.recv(64))[0])
+            except socket.timeout:
+                break
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        os.close(master)
+        rx.close()
+    assert all(p is not None for p in packets)
+    seqs = [p[0] for p in packets]
+    assert seqs == sorted(seqs)
+    assert any(p[2][0] == 0.05 for p in packets)          # +x while 'w' holds
+    assert sum(p[3] for p in packets) == 1                # one trigger packet per press
+    assert b"sent" in proc.stderr.read()

@@ -23,8 +23,9 @@ class NeuralPopulationParams:
     Defaults: 96 channels of a Utah array, 15 well-tuned single units (the DLR study found 8–15,
     mean rates 1–30 Hz) with a strong modulation (40 Hz mean depth), the rest noisy channels
     with weak tuning. This is a *good* participant: with the 20 ms bins and the Kalman decoder
-    it decodes at a correlation ≈ 0.92 per axis in 2-D and ≥ 0.85 in 3-D (see
-    ``benchmarks/bench_decoder.py`` for correlation vs. units); 12 units at 15 Hz give ≈ 0.83.
+    it decodes held-out center-out movements at a correlation ≈ 0.92 per axis in 2-D and
+    ≈ 0.91, 0.90, 0.85 (x, y, z) in 3-D; 12 units of 15 Hz depth give ≈ 0.84, 0.81 in 2-D
+    (``benchmarks/bench_decoder.py``: correlation vs. units).
     """
     n_channels: int = 96
     """Channels recorded (the decoder sees all of them)."""
