@@ -145,8 +145,12 @@ class FrictionConeGraspCheck(LeafSystem):
     ‖f_ext‖/‖f_fd‖ within 0.75–1.35 on all but occasionally one finger; with the bottle
     20–30 mm further out than planned (contacts at the equator) γ̃ grows to 10–20°; fingers on
     the near side of a pushed-out bottle show γ̃ of 55–70° at 0.4–0.65 of the desired force.
-    Agreement with the ground truth: 58/60 (calibration), 55/60 (validation); the misses sit
-    on the boundaries between situations. The paper's own limits were "empirically found".
+    Agreement with the ground truth: 58/60 (calibration), 52/60 (validation), never VALID
+    without the bottle between the fingers; the misses sit on the boundaries between the
+    situations (mostly bottles 20–30 mm further out than planned, whose torque signature is
+    still that of the planned grasp). Around the four situations themselves (the randomized
+    placements of ``tests/scenarios/test_grasp_scenario.py``) it is right 30/30. The paper's
+    own limits were "empirically found".
 
     All outputs are discrete state, updated every ``period``: ``grasp_state`` (1: the
     GraspState value), ``contact_force`` (15: f_ext per finger, palm frame), ``force_angle``

@@ -22,6 +22,21 @@ fingers, z the approach axis, + = the bottle further from the palm) and turned b
 (about the approach axis) and ``pitch_deg`` (about the hand's y). The arm's joint positions
 for the start pose come from inverse kinematics; they are the plant's default positions, so
 the kernel's integrator and null-space start where the arm is.
+
+Choices, and why:
+
+* point contact (``plant_config``): the compliant hydroelastic phalanges against the compliant
+  bottle cost 3.5× the wall time; the aligned grasp classifies the same under both
+  (``tests/scenarios/test_grasp_scenario.py``).
+* the kernel's contact thresholds are raised (``kernel.detector``): the momentum observer
+  does not know the grasped bottle, and its weight (up to 0.55 kg) looks like a contact that
+  stops the lift.
+* the impedance is stiffer than the reach scenario's (1500 N/m, 100 N·m/rad): at 800 N/m the
+  TCP lags 35 mm behind the desired pose at 0.25 m/s and turns a few degrees, enough to
+  touch the bottle with the thumb on the way in.
+
+Ground truth for the check (:func:`grasp_truth`) comes from the plant's contacts: where each
+finger touches the bottle relative to its equator.
 """
 
 import dataclasses
