@@ -922,6 +922,34 @@ def seated_user_articulated() -> ET.Element:
     return sdf
 
 
+# aruco_fiducial: a thin plate printed with an ArUco marker, for pose by virtual visual servoing
+
+FIDUCIAL_PLATE = 0.12
+FIDUCIAL_THICKNESS = 0.002
+FIDUCIAL_TEXTURE = "aruco_fiducial.png"  # written by assistive_drake.perception.fiducial
+
+
+def aruco_fiducial() -> ET.Element:
+    """A 12 cm square plate, 2 mm thick, whose faces carry the marker texture (only the
+    perception role renders it). The frame ``marker`` is the centre of the −x face with
+    OpenCV's marker axes: x to the right and y up as seen facing that face, z out of it.
+    Visual only (no collision), 10 g: weld it to the object it marks."""
+    sdf, model = new_model("aruco_fiducial")
+    link = ET.SubElement(model, "link", name="fiducial_link")
+    pose(link)
+    size = (FIDUCIAL_THICKNESS, FIDUCIAL_PLATE, FIDUCIAL_PLATE)
+    add_inertial(link, 0.01, np.zeros(3), box_inertia(0.01, size))
+    visual = ET.SubElement(link, "visual", name="plate_visual")
+    pose(visual)
+    Box(size).write(ET.SubElement(visual, "geometry"))
+    material = ET.SubElement(visual, "material")
+    ET.SubElement(material, "diffuse").text = nums((1.0, 1.0, 1.0, 1.0))
+    ET.SubElement(material, "drake:diffuse_map").text = FIDUCIAL_TEXTURE
+    add_frame(model, "marker", "fiducial_link", (-FIDUCIAL_THICKNESS / 2, 0.0, 0.0),
+              (math.pi / 2, 0.0, -math.pi / 2))
+    return sdf
+
+
 # Driver ------------------------------------------------------------------------------------
 
 MODELS: dict[str, Callable[[], ET.Element]] = {
@@ -934,6 +962,7 @@ MODELS: dict[str, Callable[[], ET.Element]] = {
     "seated_user.sdf": seated_user,
     "mobile_base.sdf": mobile_base,
     "seated_user_articulated.sdf": seated_user_articulated,
+    "aruco_fiducial.sdf": aruco_fiducial,
 }
 
 

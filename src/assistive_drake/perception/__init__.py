@@ -6,9 +6,11 @@ from .face_offset_servo import FaceOffsetServo, FaceOffsetServo_, FaceOffsetServ
 from .frame_position import FramePosition
 from .haar_face_detector import HaarFaceDetector, HaarParams, detect_faces
 from .stereo_face_tracker import StereoFaceTracker, StereoFaceTrackerParams
+from .virtual_visual_servo_pose import VirtualVisualServoPose, VvsParams
 
 __all__ = [
     "CameraParams", "FaceOffsetServo", "FaceOffsetServo_", "FaceOffsetServoParams",
     "FramePosition", "HaarFaceDetector", "HaarParams", "PinholeCamera", "StereoFaceTracker",
-    "StereoFaceTrackerParams", "StereoRigParams", "add_rgb_camera", "detect_faces",
+    "StereoFaceTrackerParams", "StereoRigParams", "VirtualVisualServoPose", "VvsParams",
+    "add_rgb_camera", "detect_faces",
 ]
