@@ -933,7 +933,7 @@ def aruco_fiducial() -> ET.Element:
     """A 12 cm square plate, 2 mm thick, whose faces carry the marker texture (only the
     perception role renders it). The frame ``marker`` is the centre of the −x face with
     OpenCV's marker axes: x to the right and y up as seen facing that face, z out of it.
-    Visual only (no collision), 10 g: weld it to the object it marks."""
+    10 g: weld it to the object it marks (contact with that body is then filtered)."""
     sdf, model = new_model("aruco_fiducial")
     link = ET.SubElement(model, "link", name="fiducial_link")
     pose(link)
@@ -945,6 +945,9 @@ def aruco_fiducial() -> ET.Element:
     material = ET.SubElement(visual, "material")
     ET.SubElement(material, "diffuse").text = nums((1.0, 1.0, 1.0, 1.0))
     ET.SubElement(material, "drake:diffuse_map").text = FIDUCIAL_TEXTURE
+    collision = ET.SubElement(link, "collision", name="plate_collision")
+    pose(collision)
+    Box(size).write(ET.SubElement(collision, "geometry"))
     add_frame(model, "marker", "fiducial_link", (-FIDUCIAL_THICKNESS / 2, 0.0, 0.0),
               (math.pi / 2, 0.0, -math.pi / 2))
     return sdf
