@@ -12,6 +12,8 @@ from test_finger_rig import (GAINS, H, continuous_poles, discrete_model, finger_
                              linearize_discrete)
 
 KP, KD, KT, KJ = [0.5, 0.25], [0.01, 0.002], 1.5, 0.002
+#: hand5's joint inertias (mass-matrix diagonal): abduction, proximal, distal.
+JOINT_INERTIA = (3.8e-4, 3.8e-4, 4.47e-5)
 
 
 def make():
@@ -137,17 +139,25 @@ def simulate_step(q_step, t_end=0.6, **kw):
     return np.array(t), np.array(q)
 
 
-#: Documented step response of a finger joint in free motion (default gains, proximal
-#: inertia): overshoot at most 1 % of the step, within 2 % of the target after 0.2 s.
-STEP_OVERSHOOT = 0.01
+#: Documented step response of a finger joint in free motion with the default gains (hand5's
+#: inertias): overshoot at most 2 % of the step (measured: 1.4 % on the four fingers'
+#: abduction joints, ζ ≈ 0.8; none on every flexion joint and on the thumb), within 2 % of
+#: the target after 0.15 s.
+STEP_OVERSHOOT = 0.02
 
 
-def test_step_settles_without_overshoot():
+@pytest.mark.parametrize("joint", range(3), ids=["abduction", "proximal", "distal"])
+@pytest.mark.parametrize("scale", [1.0, 4.0], ids=["finger", "thumb"])
+def test_step_settles_without_overshoot(joint, scale):
+    p = FingerPdCascadeParams()
+    gains = dict(kp=scale * p.kp[joint], kd=scale * p.kd[joint], k_t=p.k_t, k_j=p.k_j)
     step = 0.3
-    t, q = simulate_step(step)
+    t, q = simulate_step(step, gains=gains, inertia=JOINT_INERTIA[joint])
     overshoot = max(0.0, q.max() - step) / step
     assert overshoot <= STEP_OVERSHOOT, overshoot
-    assert np.all(np.abs(q[t >= 0.2] - step) <= 0.02 * step)
+    if joint > 0:  # the flexion joints do not overshoot at all
+        assert overshoot < 1e-4
+    assert np.all(np.abs(q[t >= 0.15] - step) <= 0.02 * step)
     assert abs(q[-1] - step) < 1e-4
 
 
@@ -216,6 +226,32 @@ def test_poles_match_the_continuous_law_when_the_delays_are_negligible(k_e):
     zeta, zeta_c = -s.real / abs(s), -s_c.real / abs(s_c)
     assert zeta == pytest.approx(zeta_c, rel=0.15)
     assert zeta < zeta_c  # the delays take damping away, never add it
+
+
+def worst_pole(k_t, k_j, stiffnesses):
+    """Largest |z| of the one-step map over hand5's joints (default K_P, K_D, the thumb's
+    scaled) in contact of each stiffness, the contact implicit as in SAP."""
+    p = FingerPdCascadeParams()
+    worst = 0.0
+    for scale in (1.0, p.thumb_gain_scale):
+        for kp, kd, inertia in zip(p.kp, p.kd, JOINT_INERTIA):
+            gains = dict(kp=scale * kp, kd=scale * kd, k_t=k_t, k_j=k_j)
+            for k_e in stiffnesses:
+                A, _ = discrete_model(k_e=k_e, gains=gains, inertia=inertia,
+                                      implicit_contact=True)
+                worst = max(worst, np.max(np.abs(np.linalg.eigvals(A))))
+    return worst
+
+
+def test_torque_loop_gains_are_limited_by_stiff_contact():
+    """The default K_T, K_J keep every finger joint stable in contact from 0 to 1000 N·m/rad
+    (the point contact of the pads is ≈ 4·10⁴ N/m, 15–100 N·m/rad at the joints); the
+    paper-like K_T = 1 is not: the sensor and controller samples and the drive lag delay the
+    torque feedback by ≈ 3 ms."""
+    p = FingerPdCascadeParams()
+    stiffnesses = np.r_[0.0, np.geomspace(0.5, 1000.0, 40)]
+    assert worst_pole(p.k_t, p.k_j, stiffnesses) < 0.98
+    assert worst_pole(1.0, p.k_j, stiffnesses) > 1.0
 
 
 def test_noise_does_not_destabilise_the_loop():

@@ -66,7 +66,7 @@ def finger_loop(q_desired=0.0, k_e=0.0, gains=GAINS, noise_std=0.0, time_constan
 
 
 def discrete_model(k_e=0.0, gains=GAINS, time_constant=TAU_DRIVE, inertia=INERTIA,
-                   damping=DAMPING):
+                   damping=DAMPING, implicit_contact=False):
     """The loop's one-step map x⁺ = A x + B q_d written down by hand.
 
     x = [q, v, τ_drive, τ_fm, τ_f(k−1), τ_fd, τ_f]; all updates read the values at step k:
@@ -75,13 +75,16 @@ def discrete_model(k_e=0.0, gains=GAINS, time_constant=TAU_DRIVE, inertia=INERTI
       cascade: τ_fd⁺ = K_P (q_d − q) − K_D v
                τ_fm⁺ = τ_fd⁺ + K_T (τ_fd⁺ − τ_f) − K_J (τ_f − τ_f(k−1)) / h,  τ_f(k−1)⁺ = τ_f
       sensor:  τ_f⁺ = −τ_e = k_e q
+    With ``implicit_contact`` the spring acts at the end of the step as SAP's contact does
+    (v⁺ = (I v + h (τ_drive − k_e q)) / (I + h b + h² k_e)); the sensor still reads it a
+    sample late.
     """
     kp, kd, kt, kj = gains["kp"], gains["kd"], gains["k_t"], gains["k_j"]
     h, I, b = H, inertia, damping
     alpha = 1.0 - np.exp(-h / time_constant)
     A = np.zeros((7, 7))
     Bq = np.zeros(7)
-    den = I + h * b
+    den = I + h * b + (h * h * k_e if implicit_contact else 0.0)
     A[1, 0], A[1, 1], A[1, 2] = -h * k_e / den, I / den, h / den          # v⁺
     A[0] = h * A[1]
     A[0, 0] += 1.0                                                        # q⁺

@@ -35,3 +35,9 @@ __all__ += [
     "SlipIdealObject", "SlipIdealObjectParams", "SlipIdealObject_", "SlipSensor",
     "SlipSensorParams",
 ]
+
+# The five-finger hand's planned grasp (hand_driver.py) and its object scene.
+from .hand_driver import GraspPlan
+from .hand_kinematics import ObjectScene
+
+__all__ += ["GraspPlan", "ObjectScene"]

@@ -20,7 +20,16 @@ _PHALANGES = ("abduction", "proximal", "distal")
 @dataclasses.dataclass
 class FingerPdCascadeParams:
     """Gains of :class:`FingerPdCascade`, per phalanx joint, the same for every finger; the
-    thumb's position gains are scaled by ``thumb_gain_scale`` (it opposes four fingers)."""
+    thumb's position gains are scaled by ``thumb_gain_scale`` (it opposes four fingers).
+
+    How the defaults were chosen: K_P so that the default 2 N fingertip force of the hand
+    driver is a spring deflection of ≈ 0.3 rad beyond first touch (a soft finger that keeps
+    the force nearly constant over a few mm of misplacement); K_D for a damping ratio ≈ 1 of
+    the flexion joints with hand5's inertias (3.8·10⁻⁴ and 4.5·10⁻⁵ kg·m², the model's joint
+    damping 0.01 N·m·s/rad included, free motion gain (1 + K_T)); K_T, K_J as large as the
+    loop's delays allow against stiff contact. A 0.3 rad step of q_fd overshoots by 1.4 % on
+    the fingers' abduction joints and not at all on the flexion joints, and settles within
+    2 % in 0.15 s (``tests/hand/test_finger_pd_cascade.py``)."""
     kp: typing.List[float] = dataclasses.field(default_factory=lambda: [1.0, 0.5, 0.25])
     """K_P of the (abduction, proximal, distal) joints, N·m/rad."""
     kd: typing.List[float] = dataclasses.field(default_factory=lambda: [0.02, 0.016, 0.002])
@@ -131,7 +140,7 @@ def FingerPdCascade_(T):
             self._q_desired = self.DeclareVectorInputPort(name="desired_position", size=n)
             self._tau_measured = self.DeclareVectorInputPort(name="measured_torque", size=n)
             # One state group (Linearize needs that): [τ_fm, τ_f(k−1), τ_fd].
-            self._group = self.DeclareDiscreteState(3 * n)
+            self._group = self.DeclareDiscreteState(num_state_variables=3 * n)
             self.DeclarePeriodicDiscreteUpdateEvent(
                 period_sec=self._h, offset_sec=0.0, update=self._update)
             self._command = self.DeclareVectorOutputPort(

@@ -82,7 +82,7 @@ def FingerTorqueSensor_(T):
             self._block_index, self._block = None, None
             self._contact = self.DeclareVectorInputPort(
                 name="generalized_contact_forces", size=self._n)
-            state = self.DeclareDiscreteState(self._n)
+            state = self.DeclareDiscreteState(num_state_variables=self._n)
             self.DeclarePeriodicDiscreteUpdateEvent(
                 period_sec=params.period, offset_sec=0.0, update=self._update)
             self._measured = self.DeclareStateOutputPort(name="measured_torque",

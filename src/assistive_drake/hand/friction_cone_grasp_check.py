@@ -186,11 +186,11 @@ class FrictionConeGraspCheck(LeafSystem):
         self._state = self.DeclareVectorInputPort(name="estimated_state", size=2 * n)
         self._tau = self.DeclareVectorInputPort(name="measured_torque", size=n)
         self._f_desired = self.DeclareVectorInputPort(name="desired_force", size=3 * m)
-        self._g_filter = self.DeclareDiscreteState(n)
-        self._g_state = self.DeclareDiscreteState(1)
-        self._g_force = self.DeclareDiscreteState(3 * m)
-        self._g_angle = self.DeclareDiscreteState(np.full(m, np.pi))
-        self._g_error = self.DeclareDiscreteState(m)
+        self._g_filter = self.DeclareDiscreteState(num_state_variables=n)
+        self._g_state = self.DeclareDiscreteState(num_state_variables=1)
+        self._g_force = self.DeclareDiscreteState(num_state_variables=3 * m)
+        self._g_angle = self.DeclareDiscreteState(vector=np.full(m, np.pi))
+        self._g_error = self.DeclareDiscreteState(num_state_variables=m)
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=params.period, offset_sec=0.0, update=self._update)
         self._out_state = self.DeclareStateOutputPort(name="grasp_state",

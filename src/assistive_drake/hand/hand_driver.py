@@ -157,8 +157,8 @@ class HandDriver(LeafSystem):
         self._plans = {}
         self.plan(params.grasp_force)  # fail at construction, not in the middle of a run
         self._command = self.DeclareVectorInputPort(name="hand_command", size=2)
-        self._g_position = self.DeclareDiscreteState(n)
-        self._g_force = self.DeclareDiscreteState(3 * len(FINGERS))
+        self._g_position = self.DeclareDiscreteState(num_state_variables=n)
+        self._g_force = self.DeclareDiscreteState(num_state_variables=3 * len(FINGERS))
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=params.period, offset_sec=0.0, update=self._update)
         self._position = self.DeclareStateOutputPort(name="desired_position",
