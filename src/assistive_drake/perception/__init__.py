@@ -7,7 +7,9 @@ from .camera import CameraParams, PinholeCamera, StereoRigParams, add_rgb_camera
 from .diff_drive_base import DiffDriveBase, DiffDriveBase_, DiffDriveParams
 from .face_offset_servo import FaceOffsetServo, FaceOffsetServo_, FaceOffsetServoParams
 from .frame_position import FramePosition
+from .gesture_trigger import GESTURES, GestureParams, GestureTrigger
 from .haar_face_detector import HaarFaceDetector, HaarParams, detect_faces
+from .simulated_pose_estimator import PoseEstimatorParams, SimulatedPoseEstimator
 from .stereo_face_tracker import StereoFaceTracker, StereoFaceTrackerParams
 from .virtual_visual_servo_pose import VirtualVisualServoPose, VvsParams
 
@@ -15,7 +17,8 @@ __all__ = [
     "ArmServoParams", "ArmVisualServo", "ArmVisualServo_", "BaseServoParams",
     "BaseVisualServo", "BaseVisualServo_", "CameraParams", "DiffDriveBase", "DiffDriveBase_",
     "DiffDriveParams", "FaceOffsetServo", "FaceOffsetServo_", "FaceOffsetServoParams",
-    "FramePosition", "HaarFaceDetector", "HaarParams", "PinholeCamera", "StereoFaceTracker",
+    "FramePosition", "GESTURES", "GestureParams", "GestureTrigger", "HaarFaceDetector", "HaarParams", "PinholeCamera", "PoseEstimatorParams",
+    "SimulatedPoseEstimator", "StereoFaceTracker",
     "StereoFaceTrackerParams", "StereoRigParams", "VirtualVisualServoPose", "VvsParams",
     "add_rgb_camera", "detect_faces",
 ]
