@@ -20,6 +20,7 @@ from assistive_drake import build_diagram, load_scenario
 from assistive_drake.analysis import save_figure
 from assistive_drake.analysis.grasp_plots import plot_offset_sweep
 from assistive_drake.scenarios.grasp import GraspPlacement, bottle_in_hand, run_placement
+from assistive_drake.station import BOTTLE_HEIGHT_M
 
 
 def emit(**fields):
@@ -76,10 +77,16 @@ def main():
         check.append(run.check)
         truth.append(run.truth.situation)
         slip.append(lift_slip)
-        axis.append(1000 * run.truth.axis_offset)
+        plant = built.station.plant
+        X_TB = bottle_in_hand(built, plant.GetPositionsAndVelocities(
+            plant.GetMyContextFromRoot(run.context)))
+        center = X_TB @ np.array([0.0, 0.0, BOTTLE_HEIGHT_M / 2])  # in the tcp frame
+        upright = run.truth.tilt_deg < 30.0
+        axis.append(1000 * center[1:] if upright else np.full(2, np.nan))
         emit(figure="grasp_offset", offset_y_mm=float(offset), check=run.check,
              truth=run.truth.situation, touching=run.truth.touching,
-             bottle_axis_mm=np.round(1000 * run.truth.axis_offset, 2).tolist(),
+             bottle_center_mm=np.round(axis[-1], 2).tolist(),
+             bottle_tilt_deg=round(run.truth.tilt_deg, 1),
              lift_slip_mm=None if np.isnan(lift_slip) else round(lift_slip, 3),
              wall_s=round(run.wall_time_s, 3))
     rng_check = valid_range(offsets, check)

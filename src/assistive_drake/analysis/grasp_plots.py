@@ -78,12 +78,13 @@ def plot_offset_sweep(offsets_mm, check, truth, lift_slip_mm=None, axis_mm=None,
         offsets_mm: the offsets (n).
         check, truth: per offset, the check's state and the ground truth (labels).
         lift_slip_mm: optional slip during the lift per offset (NaN where not lifted).
-        axis_mm: optional (2 × n) bottle axis relative to the tcp at the check, (y, z).
+        axis_mm: optional (2 × n) bottle centre relative to the tcp at the check, (y, z)
+            (NaN where the bottle was knocked over).
         valid_range_mm: optional (low, high) to shade.
     """
     offsets_mm = np.asarray(offsets_mm, dtype=float)
     rows = 2 if axis_mm is not None or lift_slip_mm is not None else 1
-    fig = Figure(figsize=(9, 3.2 * rows + 0.5), layout="constrained")
+    fig = Figure(figsize=(11, 3.2 * rows + 0.5), layout="constrained")
     axes = np.atleast_1d(fig.subplots(rows, 1, sharex=True))
     ax = axes[0]
     level = {s: k for k, s in enumerate(SITUATION_ORDER)}
@@ -97,22 +98,25 @@ def plot_offset_sweep(offsets_mm, check, truth, lift_slip_mm=None, axis_mm=None,
     if valid_range_mm is not None:
         ax.axvspan(*valid_range_mm, color="tab:green", alpha=0.12,
                    label=f"valid: {valid_range_mm[0]:+.0f} … {valid_range_mm[1]:+.0f} mm")
-    ax.legend(fontsize=8, loc="upper right")
+    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))
     ax.set_title(title or "grasp outcome against the lateral offset")
     ax.grid(alpha=0.3)
     if rows > 1:
         ax = axes[1]
         if axis_mm is not None:
+            axis_mm = np.asarray(axis_mm, dtype=float)
             ax.plot(offsets_mm, axis_mm[1], "o-", color="tab:blue",
-                    label="bottle axis beyond the tcp along the approach (mm)")
+                    label="bottle beyond the tcp\nalong the approach (mm)")
             ax.plot(offsets_mm, axis_mm[0], "s-", color="tab:purple",
-                    label="bottle axis lateral to the tcp (mm)")
+                    label="bottle lateral to the tcp (mm)")
+            for x in offsets_mm[np.isnan(axis_mm[1])]:
+                ax.annotate("knocked\nover", (x, 0), fontsize=7, ha="center", color="0.3")
         if lift_slip_mm is not None:
             ax.plot(offsets_mm, lift_slip_mm, "^-", color="tab:green",
                     label="slip during the 10 cm lift (mm)")
         ax.axhline(0, color="0.6", lw=0.8)
         ax.set_ylabel("mm")
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("lateral offset of the bottle from the tcp, toward the four "
                         "fingers (mm)")
