@@ -10,7 +10,6 @@ one with the range of offsets grasped validly; saves the figure (grasp outcome v
 """
 
 import argparse
-import dataclasses
 import json
 from pathlib import Path
 
@@ -85,7 +84,7 @@ def main():
         axis.append(1000 * center[1:] if upright else np.full(2, np.nan))
         emit(figure="grasp_offset", offset_y_mm=float(offset), check=run.check,
              truth=run.truth.situation, touching=run.truth.touching,
-             bottle_center_mm=np.round(axis[-1], 2).tolist(),
+             bottle_center_mm=np.round(axis[-1], 2).tolist() if upright else None,
              bottle_tilt_deg=round(run.truth.tilt_deg, 1),
              lift_slip_mm=None if np.isnan(lift_slip) else round(lift_slip, 3),
              wall_s=round(run.wall_time_s, 3))

@@ -156,7 +156,6 @@ def test_filter_and_estimate_rate(kin, plan):
     context moves the filter by β, and only a step on the 5 ms grid changes the outputs."""
     check = FrictionConeGraspCheck(kin, PARAMS)
     ctx = check.CreateDefaultContext()
-    tau = kin.plant.CreateDefaultContext()
     x = np.r_[plan.q_rest, np.zeros(15)]
     torque = np.zeros(15)
     for finger in FINGERS:  # the torques of the planned grasp
@@ -179,7 +178,6 @@ def test_filter_and_estimate_rate(kin, plan):
     assert GraspState(int(state)) == GraspState.VALID
     np.testing.assert_allclose(check.get_output_port_contact_force().Eval(ctx),
                                plan.f_desired.ravel(), rtol=0.02, atol=0.05)
-    del tau
 
 
 def test_closed_loop_fingertips_on_the_near_side_push_out():
