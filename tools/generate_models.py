@@ -953,6 +953,61 @@ def aruco_fiducial() -> ET.Element:
     return sdf
 
 
+# mobile_base_planar: the mobile base on PD-actuated planar slides (x, y, heading) -------------
+
+FLOOR_GREY = (0.78, 0.78, 0.76, 1.0)
+
+
+def mobile_base_planar() -> ET.Element:
+    """``mobile_base``'s chassis, mast and camera head, moved kinematically: the chassis rides
+    on PD-actuated joints ``base_x``, ``base_y`` (prismatic) and ``base_theta`` (revolute about
+    z) from the root link ``odom`` (weld it to the world; it draws a light floor), so a
+    differential-drive model sets its planar pose through the plant's desired-state input.
+    The wheels turn on PD-actuated joints ``left_wheel`` / ``right_wheel`` (visual only: no
+    wheel or caster contact). Frames ``arm_mount`` and ``camera_mount`` as on ``mobile_base``.
+    """
+    sdf, model = new_model("mobile_base_planar")
+    chassis_top = CHASSIS_BOTTOM_Z + CHASSIS_SIZE[2]
+    camera_head = (0.06, 0.12, 0.05)
+    mast_length = MAST_TOP_Z - camera_head[2] - chassis_top
+    add_link(model, "odom", 1.0, [
+        Part("floor", Box((8.0, 6.0, 0.01)), (1.5, 0.0, -0.005), color=FLOOR_GREY)])
+    slide = [Part("slide", Sphere(0.01))]
+    add_link(model, "base_x_link", 0.1, slide)
+    add_link(model, "base_y_link", 0.1, slide)
+    add_link(model, "chassis", 40.0, [
+        Part("body", Box(CHASSIS_SIZE), (0.0, 0.0, CHASSIS_BOTTOM_Z + CHASSIS_SIZE[2] / 2),
+             color=BASE_BODY, collide=True),
+        Part("mast", Cylinder(0.025, mast_length), (MAST_X, 0.0, chassis_top + mast_length / 2),
+             color=GRIPPER_GREY, collide=True),
+        Part("camera_head", Box(camera_head), (MAST_X, 0.0, MAST_TOP_Z - camera_head[2] / 2),
+             color=RUBBER_BLACK, collide=True),
+    ])
+    for name, parent, child, kind, axis, gains in (
+            ("base_x", "odom", "base_x_link", "prismatic", (1, 0, 0), (40000.0, 3000.0)),
+            ("base_y", "base_x_link", "base_y_link", "prismatic", (0, 1, 0), (40000.0, 3000.0)),
+            ("base_theta", "base_y_link", "chassis", "revolute", (0, 0, 1), (20000.0, 600.0))):
+        joint = add_joint(model, name, kind, parent, child, axis, effort=1e5, velocity=5.0,
+                          damping=0.0)
+        add_controller_gains(joint, *gains)
+    for name, side in (("left", 1), ("right", -1)):
+        link = f"{name}_wheel_link"
+        add_link(model, link, 1.5, [
+            Part("tyre", Cylinder(WHEEL_RADIUS, WHEEL_WIDTH), rpy=AXIS_Y, color=RUBBER_BLACK),
+            Part("hub", Cylinder(0.04, WHEEL_WIDTH + 0.002), rpy=AXIS_Y, color=GRIPPER_GREY,
+                 massive=False)],
+            xyz=(0.0, side * WHEEL_Y, WHEEL_RADIUS))
+        joint = add_joint(model, f"{name}_wheel", "revolute", "chassis", link, (0, 1, 0),
+                          effort=100.0, velocity=50.0, damping=0.0)
+        add_controller_gains(joint, 20.0, 1.0)
+    add_frame(model, "arm_mount", "chassis", (CHASSIS_SIZE[0] / 4, 0.0, chassis_top))
+    add_frame(model, "camera_mount", "chassis", (MAST_X, 0.0, MAST_TOP_Z))
+    add_self_filter(model, "mobile_base_planar_links",
+                    ["odom", "base_x_link", "base_y_link", "chassis", "left_wheel_link",
+                     "right_wheel_link"])
+    return sdf
+
+
 # Driver ------------------------------------------------------------------------------------
 
 MODELS: dict[str, Callable[[], ET.Element]] = {
@@ -966,6 +1021,7 @@ MODELS: dict[str, Callable[[], ET.Element]] = {
     "mobile_base.sdf": mobile_base,
     "seated_user_articulated.sdf": seated_user_articulated,
     "aruco_fiducial.sdf": aruco_fiducial,
+    "mobile_base_planar.sdf": mobile_base_planar,
 }
 
 

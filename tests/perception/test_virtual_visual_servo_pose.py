@@ -136,9 +136,9 @@ def test_system_ports_and_estimate(renders):
     names = ["X_CO", "X_WO", "valid", "residual_px", "iterations"]
     assert [vvs.get_output_port(i).get_name() for i in range(5)] == names
     assert vvs.get_input_port_color_image().get_name() == "color_image"
-    assert vvs.get_input_port_X_WC().size() == 7
+    assert vvs.get_input_port_X_WB().size() == 7
     runner = FrameRunner(vvs)
-    runner.feed(0.0, color_image=image)  # X_WC unconnected: the camera's fixed pose
+    runner.feed(0.0, color_image=image)  # X_WB unconnected: a camera fixed in the world
     assert runner.output("valid")[0] == 1.0
     X_WO_true = CAMERA.X_PC.multiply(X_CM).multiply(X_OM.inverse())
     np.testing.assert_allclose(runner.output("X_WO")[4:], X_WO_true.translation(), atol=0.005)
@@ -156,12 +156,13 @@ def test_camera_pose_input_moves_the_world_estimate(renders):
     image, X_CM = renders[0]
     vvs = VirtualVisualServoPose(CAMERA)
     runner = FrameRunner(vvs)
-    X_WC = RigidTransform(RollPitchYaw(0, 0, 0.5), [1.0, 2.0, 0.3])
-    x = np.r_[X_WC.rotation().ToQuaternion().wxyz(), X_WC.translation()]
-    runner.feed(0.0, color_image=image, X_WC=x)
+    X_WB = RigidTransform(RollPitchYaw(0, 0, 0.5), [1.0, 2.0, 0.3])  # the camera's mount
+    x = np.r_[X_WB.rotation().ToQuaternion().wxyz(), X_WB.translation()]
+    runner.feed(0.0, color_image=image, X_WB=x)
     np.testing.assert_allclose(runner.output("X_WO")[4:],
-                               X_WC.multiply(X_CM).translation(), atol=0.005)
-    runner.feed(1 / 30, color_image=image, X_WC=np.full(7, np.nan))  # hostile pose
+                               X_WB.multiply(CAMERA.X_PC).multiply(X_CM).translation(),
+                               atol=0.005)
+    runner.feed(1 / 30, color_image=image, X_WB=np.full(7, np.nan))  # hostile pose
     assert runner.output("valid")[0] == 0.0
     assert np.all(np.isfinite(runner.output("X_WO")))
 

@@ -69,7 +69,7 @@ def plot_fetch(t, base, base_goal, hand_error_m, hand_error_rad, mode, mode_name
     ax = top.subplots()
     ax.plot(base[0], base[1], color="tab:blue", label="base path")
     ax.plot(*base_goal[:2], marker="*", ms=14, color="tab:red", ls="", label="base goal")
-    ax.set_aspect("equal")
+    ax.set_ylim(min(-0.3, base[1].min() - 0.1), max(0.3, base[1].max() + 0.1))
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.grid(True, alpha=0.3)

@@ -208,7 +208,7 @@ class VirtualVisualServoPose(LeafSystem):
         name: VirtualVisualServoPose
         input_ports:
         - color_image
-        - X_WC
+        - X_WB
         output_ports:
         - X_CO
         - X_WO
@@ -220,9 +220,11 @@ class VirtualVisualServoPose(LeafSystem):
     sub-pixel refined: the desired features s*); the model points are the corners in the
     object frame, X_OM · corners_M. :func:`vvs_pose` (Mobi eqs. 4–9, Algorithm 1) then finds
     ^cT_o, starting from the previous estimate (or, at first, the marker facing the camera
-    at the depth its apparent size gives). ``X_WO = X_WC · X_CO`` where ``X_WC`` is the
-    camera's pose input ([qw, qx, qy, qz, x, y, z]; leave it unconnected for the fixed
-    ``camera.X_PC``). Poses are [qw, qx, qy, qz, x, y, z]. When the marker is not seen or
+    at the depth its apparent size gives). ``X_WO = X_WB · X_BC · X_CO`` where ``X_WB`` is the
+    pose input of the body the camera is mounted on at ``camera.X_PC`` (= X_BC; e.g. the
+    mobile base, from odometry); leave it unconnected for a camera fixed in the world
+    (X_WB = I). The input is sampled with the image, so a moving camera's X_WO is
+    consistent. Poses are [qw, qx, qy, qz, x, y, z]. When the marker is not seen or
     VVS does not converge, the outputs keep their last values and ``valid`` is 0.
     """
 
@@ -239,7 +241,7 @@ class VirtualVisualServoPose(LeafSystem):
             + self._X_OM.translation()
         self._image = self.DeclareAbstractInputPort(
             name="color_image", model_value=Value(ImageRgba8U()))
-        self._X_WC = self.DeclareVectorInputPort(name="X_WC", size=7)
+        self._X_WB = self.DeclareVectorInputPort(name="X_WB", size=7)
         identity = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
         # State: X_CO (7), X_WO (7), valid, residual, iterations.
         self._index = self.DeclareDiscreteState(identity + identity + [0.0, 0.0, 0.0])
@@ -256,8 +258,8 @@ class VirtualVisualServoPose(LeafSystem):
     def get_input_port_color_image(self):
         return self._image
 
-    def get_input_port_X_WC(self):
-        return self._X_WC
+    def get_input_port_X_WB(self):
+        return self._X_WB
 
     def get_output_port_X_CO(self):
         return self._outputs["X_CO"]
@@ -293,14 +295,16 @@ class VirtualVisualServoPose(LeafSystem):
         return solve_marker_pose(self._points_O, corners, self._camera, self._side,
                                  self._X_OM, self._params, X_CO_previous)
 
-    def _camera_pose(self, context) -> RigidTransform:
-        if not self._X_WC.HasValue(context):
+    def _camera_pose(self, context) -> RigidTransform | None:
+        """X_WC = X_WB · X_BC; None for a non-finite or degenerate X_WB."""
+        if not self._X_WB.HasValue(context):
             return self._camera.X_PC
-        x = np.asarray(self._X_WC.Eval(context), dtype=float)
+        x = np.asarray(self._X_WB.Eval(context), dtype=float)
         q = x[:4]
         if not (np.all(np.isfinite(x)) and np.linalg.norm(q) > 1e-9):
             return None
-        return RigidTransform(Quaternion(q / np.linalg.norm(q)), x[4:7])
+        return RigidTransform(Quaternion(q / np.linalg.norm(q)), x[4:7]).multiply(
+            self._camera.X_PC)
 
     def _update(self, context, discrete_state):
         state = context.get_discrete_state(self._index).value().copy()

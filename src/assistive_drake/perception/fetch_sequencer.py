@@ -1,0 +1,347 @@
+"""The fetch task's sequencer: gesture → base visual servo → arm visual servo → grasp."""
+
+# No `from __future__ import annotations`: yaml_load_typed reads FetchParams' real types.
+
+import dataclasses
+import enum
+import logging
+import math
+import typing
+
+import numpy as np
+from pydrake.common.eigen_geometry import Quaternion
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from ..validation import ScenarioError, check_number
+
+__all__ = ["FetchMode", "FetchParams", "FetchSequencer"]
+
+_log = logging.getLogger(__name__)
+
+
+class FetchMode(enum.IntEnum):
+    WAIT_FOR_GESTURE = 0
+    BASE_SERVO = 1
+    ARM_PREGRASP = 2
+    ARM_APPROACH = 3
+    GRASP = 4
+    DONE = 5
+    FAILED = 6
+
+
+@dataclasses.dataclass
+class FetchParams:
+    """Parameters of :class:`FetchSequencer`."""
+    standoff: typing.List[float] = dataclasses.field(default_factory=lambda: [0.88, 0.0])
+    """Where the object should end up in the base frame (x forward, y left), m: inside the
+    arm's workspace."""
+    approach_heading: float = 0.0
+    """Heading of the base at the goal (world), rad: the base docks facing the table."""
+    goal_freeze_distance: float = 0.10
+    """The base goal follows the object's estimate until the base is this close (m)."""
+    grasp_offset: typing.List[float] = dataclasses.field(
+        default_factory=lambda: [0.0, 0.0, 0.10])
+    """Grasp TCP position in the object frame, m (the bottle's centre: 10 cm up its axis)."""
+    pregrasp_distance: float = 0.08
+    """The pre-grasp pose is this far back along the approach axis (TCP z), m."""
+    grasp_force: float = 2.0
+    """Fingertip force of the grasp command, N."""
+    grasp_wait: float = 0.8
+    """From the grasp command to reading the grasp state, s."""
+    period: float = 0.01
+    """Update period, s (the planner rate)."""
+
+    def check(self, where: str, key: str) -> None:
+        for name, size in (("standoff", 2), ("grasp_offset", 3)):
+            value = getattr(self, name)
+            if len(value) != size:
+                raise ScenarioError(f"{where}: {key}.{name}: expected {size} numbers, "
+                                    f"got {len(value)}")
+            for i, x in enumerate(value):
+                check_number(where, f"{key}.{name}[{i}]", x, low=-2.0, high=2.0)
+        check_number(where, f"{key}.approach_heading", self.approach_heading, low=-math.pi,
+                     high=math.pi)
+        for name in ("goal_freeze_distance", "pregrasp_distance", "grasp_force",
+                     "grasp_wait", "period"):
+            check_number(where, f"{key}.{name}", getattr(self, name), low=0.0, low_open=True)
+
+
+def _pose(x) -> RigidTransform:
+    q = np.asarray(x[:4], dtype=float)
+    return RigidTransform(Quaternion(q / np.linalg.norm(q)), np.asarray(x[4:7], dtype=float))
+
+
+def _vector(X: RigidTransform) -> np.ndarray:
+    return np.r_[X.rotation().ToQuaternion().wxyz(), X.translation()]
+
+
+def planar(x, y, theta) -> RigidTransform:
+    return RigidTransform(RotationMatrix.MakeZRotation(theta), [x, y, 0.0])
+
+
+class FetchSequencer(LeafSystem):
+    """Sequences the fetch: wait for the gesture, servo the base, servo the arm, grasp.
+
+    .. pydrake_system::
+
+        name: FetchSequencer
+        input_ports:
+        - trigger
+        - X_CO
+        - X_WO
+        - vvs_valid
+        - base_pose
+        - base_v_command
+        - base_done
+        - arm_V_WT_commanded
+        - arm_done
+        - grasp_state
+        output_ports:
+        - base_pose_desired
+        - v_command
+        - X_WT_goal
+        - V_WT_commanded
+        - hand_command
+        - mode
+
+    Modes (:class:`FetchMode`, every ``period``; transitions are logged with their time
+    and cause):
+
+    * WAIT_FOR_GESTURE → BASE_SERVO when the gesture ``trigger`` rises (the user).
+    * BASE_SERVO: each valid VVS frame gives the object in the world,
+      X_WO = X_WB X_BC X_CO (VVS composes it with the base pose of the frame), and the goal
+      m* = (p_O − Rz(θ*) standoff, θ*) — until the base is within ``goal_freeze_distance``
+      of it. The base servo's (v, ω) passes through. → ARM_PREGRASP when it is done (a
+      sensor: Algorithm 2's thresholds).
+    * ARM_PREGRASP: the hand goal in the base frame (the control kernel's world: the arm is
+      mounted on the base, which started at the origin) X_BT* = X_BC X_CO X_OT, X_OT the
+      grasp (TCP at ``grasp_offset``, x up, z along the base's heading) moved back
+      ``pregrasp_distance`` along its z; the arm servo's velocity passes through. → ARM_APPROACH
+      when it is done (Algorithm 3's thresholds), with the grasp pose itself as the goal.
+    * ARM_APPROACH → GRASP when done: ``hand_command`` = [GRASP, ``grasp_force``].
+    * GRASP → DONE if ``grasp_state`` is VALID ``grasp_wait`` later, else FAILED.
+
+    Outside their modes the base and arm commands are zero. ``mode`` is the mode's index.
+    """
+
+    def __init__(self, X_BC: RigidTransform, params: FetchParams | None = None,
+                 p_OM=(0.0, 0.0, 0.0)):
+        super().__init__()
+        self._params = params = params or FetchParams()
+        params.check("FetchSequencer", "params")
+        self._X_BC = X_BC
+        self._p_OM = np.asarray(p_OM, dtype=float)
+        self.transitions: list[tuple[float, str, str]] = []
+        """(time, mode entered, cause) — filled as the simulation runs (for the log)."""
+        self._inputs = {}
+        for name, size in (("trigger", 1), ("X_CO", 7), ("X_WO", 7), ("vvs_valid", 1),
+                           ("base_pose", 3),
+                           ("base_v_command", 2), ("base_done", 1), ("arm_V_WT_commanded", 6),
+                           ("arm_done", 1), ("grasp_state", 1)):
+            self._inputs[name] = self.DeclareVectorInputPort(name=name, size=size)
+        # State: [mode, base goal (3), goal set, X_WT goal (7), hand command (2), t_mode,
+        #         t_trigger, t_base_done, t_arm_done, t_done, last X_BO (7), X_BO set]
+        identity = [1.0, 0, 0, 0, 0, 0, 0]
+        self._index = self.DeclareDiscreteState(
+            np.r_[0.0, 0.0, 0.0, 0.0, 0.0, identity, 0.0, 0.0, -1, -1, -1, -1, -1,
+                  identity, 0.0])
+        self._S = dict(mode=0, goal=slice(1, 4), goal_set=4, arm_goal=slice(5, 12),
+                       hand=slice(12, 14), t_mode=14, t_trigger=15, t_base=16, t_arm=17,
+                       t_done=18, obj=slice(19, 26), obj_set=26)
+        S = self._S
+        self._outputs = {}
+        for name, part in (("base_pose_desired", S["goal"]), ("X_WT_goal", S["arm_goal"]),
+                           ("hand_command", S["hand"]), ("mode", slice(0, 1))):
+            self._outputs[name] = self.DeclareVectorOutputPort(
+                name=name, size=part.stop - part.start, calc=self._make_calc(part),
+                prerequisites_of_calc={self.xd_ticket()})
+        self._outputs["v_command"] = self.DeclareVectorOutputPort(
+            name="v_command", size=2, calc=self._calc_v,
+            prerequisites_of_calc={self.xd_ticket(),
+                                   self._inputs["base_v_command"].ticket()})
+        self._outputs["V_WT_commanded"] = self.DeclareVectorOutputPort(
+            name="V_WT_commanded", size=6, calc=self._calc_V,
+            prerequisites_of_calc={self.xd_ticket(),
+                                   self._inputs["arm_V_WT_commanded"].ticket()})
+        self.DeclarePeriodicDiscreteUpdateEvent(period_sec=params.period, offset_sec=0.0,
+                                                update=self._update)
+
+    # Accessors: get_input_port_<name>() / get_output_port_<name>() for every port.
+    def get_input_port_trigger(self):
+        return self._inputs["trigger"]
+
+    def get_input_port_X_CO(self):
+        return self._inputs["X_CO"]
+
+    def get_input_port_X_WO(self):
+        return self._inputs["X_WO"]
+
+    def get_input_port_vvs_valid(self):
+        return self._inputs["vvs_valid"]
+
+    def get_input_port_base_pose(self):
+        return self._inputs["base_pose"]
+
+    def get_input_port_base_v_command(self):
+        return self._inputs["base_v_command"]
+
+    def get_input_port_base_done(self):
+        return self._inputs["base_done"]
+
+    def get_input_port_arm_V_WT_commanded(self):
+        return self._inputs["arm_V_WT_commanded"]
+
+    def get_input_port_arm_done(self):
+        return self._inputs["arm_done"]
+
+    def get_input_port_grasp_state(self):
+        return self._inputs["grasp_state"]
+
+    def get_output_port_base_pose_desired(self):
+        return self._outputs["base_pose_desired"]
+
+    def get_output_port_v_command(self):
+        return self._outputs["v_command"]
+
+    def get_output_port_X_WT_goal(self):
+        return self._outputs["X_WT_goal"]
+
+    def get_output_port_V_WT_commanded(self):
+        return self._outputs["V_WT_commanded"]
+
+    def get_output_port_hand_command(self):
+        return self._outputs["hand_command"]
+
+    def get_output_port_mode(self):
+        return self._outputs["mode"]
+
+    def times(self, context) -> dict:
+        """When the trigger came, the base and the arm were done and the task ended (s; None
+        if not reached), from the state in ``context``."""
+        state = context.get_discrete_state(self._index).value()
+        return {name: (float(state[self._S[key]]) if state[self._S[key]] >= 0 else None)
+                for name, key in (("trigger", "t_trigger"), ("base_done", "t_base"),
+                                  ("arm_done", "t_arm"), ("done", "t_done"))}
+
+    def grasp_pose_in_object(self) -> RigidTransform:
+        """The grasp relative to the upright object, in axes parallel to the base's: TCP at
+        ``grasp_offset``, hand x up, hand z (approach) along the base's x."""
+        return RigidTransform(RotationMatrix(np.column_stack([[0, 0, 1], [0, -1, 0],
+                                                             [1, 0, 0]])),
+                              self._params.grasp_offset)
+
+    def _make_calc(self, part):
+        def calc(context, output: BasicVector):
+            output.SetFromVector(context.get_discrete_state(self._index).value()[part])
+        return calc
+
+    def _mode(self, context) -> FetchMode:
+        return FetchMode(int(context.get_discrete_state(self._index).value()[0]))
+
+    def _calc_v(self, context, output: BasicVector):
+        # (The servo's command is only evaluated when it passes: outside its mode it is not
+        # needed, and the kernel samples this output every millisecond.)
+        if self._mode(context) == FetchMode.BASE_SERVO:
+            v = self._inputs["base_v_command"].Eval(context)
+            if np.all(np.isfinite(v)):
+                output.SetFromVector(v)
+                return
+        output.SetFromVector(np.zeros(2))
+
+    def _calc_V(self, context, output: BasicVector):
+        if self._mode(context) in (FetchMode.ARM_PREGRASP, FetchMode.ARM_APPROACH):
+            V = self._inputs["arm_V_WT_commanded"].Eval(context)
+            if np.all(np.isfinite(V)):
+                output.SetFromVector(V)
+                return
+        output.SetFromVector(np.zeros(6))
+
+    def _object_in_base(self, context, state) -> RigidTransform | None:
+        """This frame's X_BO if VVS is valid (and remembered in ``state``), else the last one
+        (None if there was none)."""
+        x = self._inputs["X_CO"].Eval(context)
+        if (self._inputs["vvs_valid"].Eval(context)[0] >= 0.5 and np.all(np.isfinite(x))
+                and np.linalg.norm(x[:4]) > 1e-9):
+            X_BO = self._X_BC.multiply(_pose(x))
+            state[self._S["obj"]] = _vector(X_BO)
+            state[self._S["obj_set"]] = 1.0
+            return X_BO
+        return None
+
+    def _last_object(self, state) -> RigidTransform | None:
+        return _pose(state[self._S["obj"]]) if state[self._S["obj_set"]] > 0.5 else None
+
+    def upright_position(self, X_AO: RigidTransform) -> np.ndarray:
+        """The object's origin from its estimated pose, taking it upright on the table: the
+        marker's position p_AM = X_AO p_OM (what VVS measures best) minus p_OM turned only by
+        the estimate's yaw. (A small error of the estimated tilt, times the marker's lever
+        arm above the object, would move the origin by centimetres.)"""
+        R = X_AO.rotation().matrix()
+        yaw = math.atan2(R[1, 0], R[0, 0])
+        return X_AO.multiply(self._p_OM) - RotationMatrix.MakeZRotation(yaw).multiply(
+            self._p_OM)
+
+    def _arm_goal(self, X_BO: RigidTransform, back: float) -> np.ndarray:
+        """The hand goal in the base frame: the grasp at the (upright) object, its approach
+        axis along the base's heading (the base has docked facing the object; the bottle is
+        round, so its yaw does not matter), ``back`` m behind along that axis."""
+        X_BT = RigidTransform(self.upright_position(X_BO)).multiply(
+            self.grasp_pose_in_object())
+        approach = X_BT.rotation().matrix()[:, 2]
+        return _vector(RigidTransform(X_BT.rotation(), X_BT.translation() - back * approach))
+
+    def _enter(self, state, mode: FetchMode, t: float, cause: str) -> None:
+        state[0] = float(mode)
+        state[self._S["t_mode"]] = t
+        self.transitions.append((t, mode.name, cause))
+        _log.info("fetch: %.3f s → %s (%s)", t, mode.name, cause)
+
+    def _update(self, context, discrete_state):
+        p, S = self._params, self._S
+        t = context.get_time()
+        state = context.get_discrete_state(self._index).value().copy()
+        mode = FetchMode(int(state[0]))
+        inputs = {name: port.Eval(context) for name, port in self._inputs.items()}
+        if mode == FetchMode.WAIT_FOR_GESTURE:
+            if inputs["trigger"][0] >= 0.5:
+                state[S["t_trigger"]] = t
+                self._enter(state, FetchMode.BASE_SERVO, t, "user: hand raised")
+        elif mode == FetchMode.BASE_SERVO:
+            pose = inputs["base_pose"]
+            X_BO = self._object_in_base(context, state)
+            near = (state[S["goal_set"]] > 0.5
+                    and np.linalg.norm(pose[:2] - state[S["goal"]][:2]) < p.goal_freeze_distance)
+            x_WO = inputs["X_WO"]
+            if X_BO is not None and np.all(np.isfinite(x_WO)) and not near:
+                p_WO = self.upright_position(_pose(x_WO))
+                th = p.approach_heading
+                c, s = math.cos(th), math.sin(th)
+                dx, dy = p.standoff
+                state[S["goal"]] = [p_WO[0] - (c * dx - s * dy), p_WO[1] - (s * dx + c * dy), th]
+                state[S["goal_set"]] = 1.0
+            if state[S["goal_set"]] > 0.5 and inputs["base_done"][0] >= 0.5 and near:
+                state[S["t_base"]] = t
+                X_BO = self._last_object(state)
+                state[S["arm_goal"]] = self._arm_goal(X_BO, p.pregrasp_distance)
+                self._enter(state, FetchMode.ARM_PREGRASP, t,
+                            "sensor: base within Algorithm 2's thresholds")
+        elif mode == FetchMode.ARM_PREGRASP:
+            if inputs["arm_done"][0] >= 0.5 and t - state[S["t_mode"]] > 2 * p.period:
+                self._object_in_base(context, state)
+                state[S["arm_goal"]] = self._arm_goal(self._last_object(state), 0.0)
+                self._enter(state, FetchMode.ARM_APPROACH, t,
+                            "sensor: pre-grasp within Algorithm 3's thresholds")
+        elif mode == FetchMode.ARM_APPROACH:
+            if inputs["arm_done"][0] >= 0.5 and t - state[S["t_mode"]] > 2 * p.period:
+                state[S["t_arm"]] = t
+                state[S["hand"]] = [2.0, p.grasp_force]  # HandMode.GRASP
+                self._enter(state, FetchMode.GRASP, t,
+                            "sensor: grasp pose within Algorithm 3's thresholds")
+        elif mode == FetchMode.GRASP:
+            if t - state[S["t_mode"]] >= p.grasp_wait:
+                valid = int(round(inputs["grasp_state"][0])) == 1  # GraspState.VALID
+                state[S["t_done"]] = t
+                self._enter(state, FetchMode.DONE if valid else FetchMode.FAILED, t,
+                            f"sensor: grasp state {int(round(inputs['grasp_state'][0]))}")
+        discrete_state.get_mutable_vector(self._index).SetFromVector(state)
