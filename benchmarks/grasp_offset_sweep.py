@@ -40,6 +40,27 @@ def valid_range(offsets, states):
     return float(offsets[lo]), float(offsets[hi])
 
 
+def replot(log: Path, out: Path) -> None:
+    rows, summary = [], {}
+    for line in log.read_text().splitlines():
+        d = json.loads(line)
+        if d.get("figure") == "grasp_offset":
+            rows.append(d)
+        elif d.get("figure") == "valid_lateral_offset_range_mm":
+            summary = d
+    offsets = np.array([r["offset_y_mm"] for r in rows])
+    center = np.array([r["bottle_center_mm"] if r["bottle_center_mm"] is not None
+                       else [np.nan, np.nan] for r in rows], dtype=float).T
+    slip = np.array([np.nan if r["lift_slip_mm"] is None else r["lift_slip_mm"] for r in rows])
+    fig = plot_offset_sweep(offsets, [r["check"] for r in rows], [r["truth"] for r in rows],
+                            lift_slip_mm=slip, axis_mm=center,
+                            valid_range_mm=summary.get("check"),
+                            title=f"7.2 cm bottle ({summary.get('fill', '?')}), 8 cm aperture: "
+                                  f"grasp outcome vs lateral offset "
+                                  f"({summary.get('contact_model', '?')} contact)")
+    emit(figure="offset_sweep_figure", path=str(save_figure(fig, out)))
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--from", dest="start", type=float, default=-12.0, help="mm")
@@ -49,7 +70,12 @@ def main():
     parser.add_argument("--contact", default=None, help="plant_config.contact_model")
     parser.add_argument("--no-lift", action="store_true")
     parser.add_argument("--out", type=Path, default=Path("out/grasp_offset_sweep.png"))
+    parser.add_argument("--replot", type=Path, default=None, metavar="LOG",
+                        help="redraw the figure from this script's JSON lines, no simulation")
     args = parser.parse_args()
+    if args.replot is not None:
+        replot(args.replot, args.out)
+        return
 
     scenario = load_scenario("grasp")
     if args.contact:

@@ -109,8 +109,10 @@ def plot_offset_sweep(offsets_mm, check, truth, lift_slip_mm=None, axis_mm=None,
                     label="bottle beyond the tcp\nalong the approach (mm)")
             ax.plot(offsets_mm, axis_mm[0], "s-", color="tab:purple",
                     label="bottle lateral to the tcp (mm)")
-            for x in offsets_mm[np.isnan(axis_mm[1])]:
-                ax.annotate("knocked\nover", (x, 0), fontsize=7, ha="center", color="0.3")
+            over = np.isnan(axis_mm[1])
+            if np.any(over):
+                ax.plot(offsets_mm[over], np.zeros(np.count_nonzero(over)), "v", color="0.3",
+                        label="bottle knocked over (tilt > 30°)")
         if lift_slip_mm is not None:
             ax.plot(offsets_mm, lift_slip_mm, "^-", color="tab:green",
                     label="slip during the 10 cm lift (mm)")
