@@ -30,6 +30,13 @@ from assistive_drake.perception.haar_face_detector import (detect_faces,  # noqa
 from assistive_drake.perception.virtual_visual_servo_pose import solve_marker_pose  # noqa
 
 
+def snapshot(image):
+    """A copy of a rendered image (a port's value is a cache entry the next render reuses)."""
+    out = type(image)(image.width(), image.height())
+    out.mutable_data[:] = image.data
+    return out
+
+
 def head_path(t, duration):
     s = t / duration
     return [0.19 - 0.41 * s, 0.06 * np.sin(2 * np.pi * s), 0.03 * np.sin(4 * np.pi * s)]
@@ -46,7 +53,7 @@ def tracker_vs_haar(frames: int):
         start = time.perf_counter()
         left, right = scene.images()
         render.append((time.perf_counter() - start) / 2)
-        pairs.append((left, right))
+        pairs.append((snapshot(left), snapshot(right)))
         truth.append(scene.frame("forehead"))
     scene.set_head(head_path(0.0, duration))
     tracker = StereoFaceTracker(*scene.cameras, StereoFaceTrackerParams(),
@@ -111,6 +118,29 @@ def vvs_accuracy():
          orientation_deg=float(np.degrees(worst[3])))
 
 
+def render_costs(frames: int = 20):
+    """Render time per frame of the scenarios' cameras (the whole scene in view)."""
+    from assistive_drake import build_diagram, load_scenario
+    for name, sensors in (("face_tracking", lambda b: b.cameras), ("fetch",
+                                                                   lambda b: [b.camera])):
+        built = build_diagram(load_scenario(name))
+        context = built.create_context()
+        plant = built.station.plant
+        plant_context = plant.GetMyMutableContextFromRoot(context)
+        q = plant.GetPositions(plant_context)
+        for sensor in sensors(built):
+            sensor_context = sensor.GetMyContextFromRoot(context)
+            sensor.color_image_output_port().Eval(sensor_context)  # warm up
+            times = []
+            for k in range(frames):
+                plant.SetPositions(plant_context, q + 1e-4 * (k + 1))  # a new frame
+                start = time.perf_counter()
+                image = sensor.color_image_output_port().Eval(sensor_context)
+                times.append(time.perf_counter() - start)
+            emit(figure=f"render_ms_per_frame_{name}_{sensor.get_name()}",
+                 value=1e3 * float(np.median(times)), size=[image.width(), image.height()])
+
+
 def fetch():
     from assistive_drake import build_diagram, load_scenario, simulate
     built = build_diagram(load_scenario("fetch"))
@@ -128,6 +158,7 @@ def main():
     parser.add_argument("--fetch", action="store_true", help="also run the fetch scenario")
     args = parser.parse_args()
     tracker_vs_haar(args.frames)
+    render_costs()
     vvs_accuracy()
     if args.fetch:
         fetch()

@@ -159,9 +159,9 @@ def BaseVisualServo_(T):
             """((v, ω), done)."""
             p = self._params
             pose, goal, finite = self._inputs(context)
-            zero = pose[0] * 0.0
             if not finite:
                 return np.array([T(0.0), T(0.0)]), False
+            zero = pose[0] * 0.0
             e = base_error(pose, goal)
             at_position = (abs(_value(e[0])) < p.position_threshold
                            and abs(_value(e[1])) < p.position_threshold)
