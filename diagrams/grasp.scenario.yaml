@@ -11,7 +11,7 @@ directives:
 plant_config:
   time_step: 0.001
   discrete_contact_approximation: sap
-  # Point contact: 3.5× faster than hydroelastic with the compliant phalanges and bottle
+  # Point contact: ≈ 3× faster than hydroelastic with the compliant phalanges and bottle
   # (hydroelastic_with_fallback also works; benchmarks/bench_grasp.py compares the two).
   contact_model: point
 arm_model: arm7

@@ -178,7 +178,7 @@ def test_cli_run_writes_the_metrics(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_aligned_grasp_is_valid_with_hydroelastic_contact():
-    """The same check under the models' compliant hydroelastic contact (3.5× slower)."""
+    """The same check under the models' compliant hydroelastic contact (≈ 3× slower)."""
     s = load_scenario("grasp")
     s.plant_config.contact_model = "hydroelastic_with_fallback"
     built = build_diagram(s)

@@ -26,7 +26,7 @@ the kernel's integrator and null-space start where the arm is.
 Choices, and why:
 
 * point contact (``plant_config``): the compliant hydroelastic phalanges against the compliant
-  bottle cost 3.5× the wall time; the aligned grasp classifies the same under both
+  bottle cost ≈ 3× the wall time; the aligned grasp classifies the same under both
   (``tests/scenarios/test_grasp_scenario.py``).
 * the kernel's contact thresholds are raised (``kernel.detector``): the momentum observer
   does not know the grasped bottle, and its weight (up to 0.55 kg) looks like a contact that
