@@ -92,11 +92,12 @@ def head_trajectory(waypoints: list[HeadWaypoint], n_joints: int) -> PiecewisePo
     return PiecewisePolynomial.FirstOrderHold(times, q)
 
 
-def scripted_sudden_onset(waypoints: list[HeadWaypoint], toward_arm, threshold: float):
-    """Start time of the first scripted segment faster than ``threshold`` toward the arm."""
+def scripted_sudden_onset(waypoints: list[HeadWaypoint], toward_arm, threshold: float,
+                          R_WS=np.diag([-1.0, -1.0, 1.0])):
+    """Start time of the first scripted segment faster than ``threshold`` toward the arm
+    (``R_WS``: the seat's orientation in the world; the workcell's faces −x)."""
     d = np.asarray(toward_arm, dtype=float)
     d /= np.linalg.norm(d)
-    R_WS = np.diag([-1.0, -1.0, 1.0])  # seat frame: rotated 180° about z
     for a, b in zip(waypoints[:-1], waypoints[1:]):
         velocity = R_WS @ (np.subtract(b.q, a.q) / (b.t - a.t))
         if velocity @ d > threshold:
@@ -143,8 +144,7 @@ def _metrics(built: BuiltDiagram, logs: dict):
         t, p_T, mouth, head_v = t[:m], tcp[4:7, :m], mouth[:, :m], head[5:8, :m]
         toward = np.asarray(s.tracker.toward_arm, dtype=float)
         toward /= np.linalg.norm(toward)
-        R_WS = np.diag([-1.0, -1.0, 1.0])
-        speed = toward @ (R_WS @ head_v)
+        speed = toward @ (built.R_WS @ head_v)  # the slides are along the seat's axes
         onset_i = np.flatnonzero(speed > s.tracker.sudden_speed)
         onset = float(t[onset_i[0]]) if onset_i.size else None
         flagged = np.flatnonzero(flag > 0.5)  # (raised by the update one frame earlier)
@@ -264,6 +264,8 @@ def build(scenario: FaceTrackingScenario, meshcat: Meshcat | None = None) -> Bui
                          visualizer=visualizer)
     built.kernel, built.tracker, built.servo, built.logs = kernel, tracker, servo, logs
     built.cameras = (left_sensor, right_sensor)
+    built.R_WS = plant.GetBodyByName("user_body", user).EvalPoseInWorld(
+        context).rotation().matrix()
     built.metrics = _metrics(built, logs)
     built.figure = _figure(built, logs)
     if scenario.mouth_source == "ground_truth":

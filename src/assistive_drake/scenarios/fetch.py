@@ -25,6 +25,7 @@ import typing
 
 import numpy as np
 from matplotlib.figure import Figure
+from pydrake.common.eigen_geometry import Quaternion
 from pydrake.geometry import Meshcat
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import Context, DiagramBuilder
@@ -125,7 +126,6 @@ def _log(builder, port, period, name):
 
 
 def _pose(x) -> RigidTransform:
-    from pydrake.common.eigen_geometry import Quaternion
     return RigidTransform(Quaternion(x[:4] / np.linalg.norm(x[:4])), x[4:7])
 
 
