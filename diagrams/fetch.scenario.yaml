@@ -95,6 +95,6 @@ user_motion:                            # right shoulder, elbow (rad)
 - {t: 3.0, q: [2.0, 0.0]}
 - {t: 4.0, q: [0.0, 0.0]}
 simulation:
-  duration: 12.0
+  duration: 15.0
 recording:
   html: true

@@ -1,7 +1,8 @@
 # The fetch scene: the mobile manipulator (mobile_base_planar + arm7 + hand5) at the world
-# origin facing +x, 2 m from the table's near edge; the bottle with an ArUco fiducial on a
-# flag above its cap on the table; the user (articulated, so a hand can be raised) seated on
-# the table's far side, facing the robot.
+# origin facing +x, 2 m from the table's near edge; the table 30 cm to the left of its path, so
+# the base has to turn onto the line to its goal and back (Algorithm 2); the bottle with an
+# ArUco fiducial on a flag above its cap on the table; the user (articulated, so a hand can be
+# raised) seated on the table's far side, facing the robot.
 # World frame: origin on the floor at the base's start, z up.
 directives:
 - add_model:
@@ -41,7 +42,7 @@ directives:
     parent: world
     child: table::table_link
     X_PC:
-      translation: [2.6, 0.0, 0.0]
+      translation: [2.6, 0.3, 0.0]
 
 - add_model:
     name: bottle
@@ -67,7 +68,7 @@ directives:
     name: user_seat
     X_PF:
       base_frame: world
-      translation: [3.55, 0.0, 0.0]
+      translation: [3.55, 0.3, 0.0]
       rotation: !Rpy {deg: [0.0, 0.0, 180.0]}
 - add_model:
     name: seated_user

@@ -201,9 +201,10 @@ def _figure(built: BuiltDiagram):
         base = base_log.data()
         yaw = np.arctan2(2 * (base[0] * base[3] + base[1] * base[2]),
                          1 - 2 * (base[2] ** 2 + base[3] ** 2))
-        error = logs["arm_error"].FindLog(context).data()
+        error = logs["arm_error"].FindLog(context).data().copy()
         mode = logs["mode"].FindLog(context).data()[0]
         n = min(len(t), error.shape[1], len(mode))
+        error[:, :n][:, mode[:n] < FetchMode.ARM_PREGRASP] = np.nan  # no hand goal yet
         goal, _ = true_goals(built, logs["bottle"].FindLog(context).data()[:, -1])
         return plot_fetch(t[:n], np.vstack([base[4:6, :n], yaw[:n]]), goal,
                           np.linalg.norm(error[:3, :n], axis=0),
