@@ -6,6 +6,7 @@ from .base_visual_servo import BaseServoParams, BaseVisualServo, BaseVisualServo
 from .camera import CameraParams, PinholeCamera, StereoRigParams, add_rgb_camera
 from .diff_drive_base import DiffDriveBase, DiffDriveBase_, DiffDriveParams
 from .face_offset_servo import FaceOffsetServo, FaceOffsetServo_, FaceOffsetServoParams
+from .fetch_sequencer import FetchMode, FetchParams, FetchSequencer
 from .frame_position import FramePosition
 from .gesture_trigger import GESTURES, GestureParams, GestureTrigger
 from .haar_face_detector import HaarFaceDetector, HaarParams, detect_faces
@@ -17,8 +18,8 @@ __all__ = [
     "ArmServoParams", "ArmVisualServo", "ArmVisualServo_", "BaseServoParams",
     "BaseVisualServo", "BaseVisualServo_", "CameraParams", "DiffDriveBase", "DiffDriveBase_",
     "DiffDriveParams", "FaceOffsetServo", "FaceOffsetServo_", "FaceOffsetServoParams",
-    "FramePosition", "GESTURES", "GestureParams", "GestureTrigger", "HaarFaceDetector", "HaarParams", "PinholeCamera", "PoseEstimatorParams",
-    "SimulatedPoseEstimator", "StereoFaceTracker",
-    "StereoFaceTrackerParams", "StereoRigParams", "VirtualVisualServoPose", "VvsParams",
-    "add_rgb_camera", "detect_faces",
+    "FetchMode", "FetchParams", "FetchSequencer", "FramePosition", "GESTURES", "GestureParams",
+    "GestureTrigger", "HaarFaceDetector", "HaarParams", "PinholeCamera", "PoseEstimatorParams",
+    "SimulatedPoseEstimator", "StereoFaceTracker", "StereoFaceTrackerParams", "StereoRigParams",
+    "VirtualVisualServoPose", "VvsParams", "add_rgb_camera", "detect_faces",
 ]
