@@ -112,7 +112,7 @@ def BaseVisualServo_(T):
         the direction of the line to the goal modulo π, so the base turns the short way onto
         that line and then drives forward or backward along it. ``base_pose`` and
         ``base_pose_desired`` are [x, y, θ] in the world (odometry frame); the desired pose
-        comes from the object's pose by VVS. Non-finite inputs command zero.
+        comes from the object's pose by VVS. Non-finite (or absurd) inputs command zero.
         """
 
         def _construct(self, params=None, converter=None):
@@ -148,7 +148,9 @@ def BaseVisualServo_(T):
 
         def _inputs(self, context):
             pose, goal = self._pose.Eval(context), self._goal.Eval(context)
-            finite = all(np.isfinite(_value(x)) for x in np.r_[pose, goal])
+            values = np.array([_value(x) for x in np.r_[pose, goal]])
+            # Non-finite or absurd (beyond 1000 km / rad) inputs are no pose.
+            finite = bool(np.all(np.isfinite(values)) and np.all(np.abs(values) < 1e6))
             return pose, goal, finite
 
         def _calc_error(self, context, output):
