@@ -17,54 +17,21 @@ import json
 import time
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource
+from common import emit, plant_alone, run
 
 from assistive_drake import build_diagram, load_scenario
 from assistive_drake.scenarios.grasp import (GraspPlacement, placement_poses, run_placement,
                                              solve_arm_ik)
-from assistive_drake.station import add_station, make_robot_plant
 
 
-def emit(**fields):
-    print(json.dumps(fields), flush=True)
-
-
-def run(diagram, context, duration):
-    simulator = Simulator(diagram, context)
-    simulator.Initialize()
-    start = time.perf_counter()
-    simulator.AdvanceTo(duration)
-    return time.perf_counter() - start
-
-
-def plant_alone(scenario):
-    """The grasp scene's plant, the arm at the start pose, under constant actuation: the
-    gravity torques of that pose (arm and open hand)."""
-    builder = DiagramBuilder()
-    station = add_station(builder, scenario)
+def grasp_start_posture(station):
+    """The arm's start posture of the grasp script (IK of the approach pose)."""
+    scenario = station.scenario
     _, start, _ = placement_poses(station, scenario.placement,
                                   scenario.script.approach_distance)
     plant = station.plant
-    q_arm = solve_arm_ik(station, start, plant.GetPositions(plant.CreateDefaultContext(),
-                                                            station.arm))
-    plant.SetDefaultPositions(station.arm, q_arm)
-    robot = make_robot_plant(station)
-    rc = robot.CreateDefaultContext()
-    q_hand = plant.GetPositions(plant.CreateDefaultContext(), station.hand)
-    robot.SetPositions(rc, np.r_[q_arm, q_hand])
-    u = robot.MakeActuationMatrix().T @ -robot.CalcGravityGeneralizedForces(rc)
-    n_arm = plant.num_actuators(station.arm)
-    for name, instance, value in (("arm", station.arm, u[:n_arm]),
-                                  ("hand", station.hand, u[n_arm:])):
-        source = builder.AddNamedSystem(f"{name}_constant_actuation",
-                                        ConstantVectorSource(value))
-        builder.Connect(source.get_output_port(), plant.get_actuation_input_port(instance))
-    diagram = builder.Build()
-    context = diagram.CreateDefaultContext()
-    station.set_default_parameters(plant.GetMyMutableContextFromRoot(context))
-    return diagram, context
+    return solve_arm_ik(station, start, plant.GetPositions(plant.CreateDefaultContext(),
+                                                           station.arm))
 
 
 def broad_placements(rng, n):
@@ -110,7 +77,7 @@ def main():
         wall_grasp = run(built.diagram, built.create_context(), duration)
         emit(figure="grasp_realtime_factor", value=duration / wall_grasp, sim_s=duration,
              wall_s=wall_grasp, contact_model=contact)
-        diagram, context = plant_alone(scenario)
+        diagram, context = plant_alone(scenario, grasp_start_posture)
         wall_plant = run(diagram, context, duration)
         emit(figure="plant_constant_actuation_realtime_factor", value=duration / wall_plant,
              sim_s=duration, wall_s=wall_plant, contact_model=contact)

@@ -23,10 +23,16 @@ def run(diagram, context, duration):
     return time.perf_counter() - start
 
 
-def plant_alone(scenario):
-    """The station with constant actuation: the gravity torques of the initial pose."""
+def plant_alone(scenario, start_arm_positions=None):
+    """The station with constant actuation: the gravity torques of the initial pose.
+
+    ``start_arm_positions(station)``, if given, returns the arm's start posture (set as the
+    plant's default before the torques are computed).
+    """
     builder = DiagramBuilder()
     station = add_station(builder, scenario)
+    if start_arm_positions is not None:
+        station.plant.SetDefaultPositions(station.arm, start_arm_positions(station))
     robot = make_robot_plant(station)
     rc = robot.CreateDefaultContext()
     q0 = np.concatenate([station.plant.GetPositions(station.plant.CreateDefaultContext(), i)
