@@ -10,16 +10,19 @@ plant_config:
   time_step: 0.001
   discrete_contact_approximation: sap
   contact_model: hydroelastic_with_fallback
-arm_model: arm7
-hand_model: hand5
+drivers:
+  arm:
+    model_instance: arm7
+    hold:
+      damping: [8.0, 8.0, 4.0, 4.0, 1.0, 1.0, 0.3]   # N·m·s/rad per joint
+  hand:
+    model_instance: hand5
+    hold:
+      stiffness: 0.5                                 # N·m/rad, holds the hand open
+      damping: 0.005                                 # N·m·s/rad
 bottle:
   model_instance: bottle
   fill: half
-systems:
-  hold:
-    arm_damping: [8.0, 8.0, 4.0, 4.0, 1.0, 1.0, 0.3]   # N·m·s/rad per joint
-    hand_stiffness: 0.5                                 # N·m/rad, holds the hand open
-    hand_damping: 0.005                                 # N·m·s/rad
 simulation:
   duration: 10.0
   seed: 0

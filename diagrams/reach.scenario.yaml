@@ -10,28 +10,34 @@ plant_config:
   time_step: 0.001
   discrete_contact_approximation: sap
   contact_model: hydroelastic_with_fallback
-kernel:
-  impedance:
-    translational_stiffness: 800.0      # N/m
-    rotational_stiffness: 40.0          # N·m/rad
-    damping_ratio: 0.7
-    elbow_stiffness: 100.0              # N/m, null space
-    elbow_damping: 10.0
-  walls:
-    box_min: [-0.60, -0.30, 0.70]       # world, m
-    box_max: [0.55, 0.20, 1.45]
-    table_z: 0.76                       # 1 cm above the table top
-    head_center: [0.93, 0.0, 1.20]      # keep-out sphere around the user's head
-    head_radius: 0.20
-  integrator:
-    speed_limit: 0.25                   # m/s
-    max_command: 2.0                    # m/s: faster commands are rejected as absurd
-    max_offset: 0.05                    # m
-  observer:
-    gain: 150.0                         # 1/s
-  detector:
-    contact_threshold: [3.0, 3.0, 2.0, 2.0, 1.0, 0.5, 0.5]   # N·m
-    collision_factor: 4.0
+drivers:
+  arm:
+    model_instance: arm7
+    kernel:
+      impedance:
+        translational_stiffness: 800.0      # N/m
+        rotational_stiffness: 40.0          # N·m/rad
+        damping_ratio: 0.7
+        elbow_stiffness: 100.0              # N/m, null space
+        elbow_damping: 10.0
+      walls:
+        box_min: [-0.60, -0.30, 0.70]       # world, m
+        box_max: [0.55, 0.20, 1.45]
+        table_z: 0.76                       # 1 cm above the table top
+        head_center: [0.93, 0.0, 1.20]      # keep-out sphere around the user's head
+        head_radius: 0.20
+      integrator:
+        speed_limit: 0.25                   # m/s
+        max_command: 2.0                    # m/s: faster commands are rejected as absurd
+        max_offset: 0.05                    # m
+      observer:
+        gain: 150.0                         # 1/s
+      detector:
+        contact_threshold: [3.0, 3.0, 2.0, 2.0, 1.0, 0.5, 0.5]   # N·m
+        collision_factor: 4.0
+  hand:
+    model_instance: hand5
+    hold: {}
 profile:
 - {name: toward_target, duration: 2.0, velocity: [-0.04, 0.03, 0.0]}
 - {name: into_wall, duration: 2.0, velocity: [0.0, 0.06, 0.0]}      # y_max wall at 0.20

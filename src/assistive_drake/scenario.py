@@ -18,6 +18,7 @@ from pydrake.common.yaml import yaml_load, yaml_load_typed
 from pydrake.multibody.parsing import ModelDirective, PackageMap
 from pydrake.multibody.plant import MultibodyPlantConfig
 
+from .drivers import Drivers
 from .resources import diagrams_dir, package_xml
 from .validation import ScenarioError, check_choice, check_number, check_schema
 
@@ -67,16 +68,14 @@ class Scenario:
     name: str = ""
     """Defaults to the file's stem (``drinking`` for ``drinking.scenario.yaml``)."""
     description: str = ""
-    diagram: str = "drinking"
-    """Which module of :mod:`assistive_drake.scenarios` defines the schema and wires the
-    diagram (``drinking`` → ``assistive_drake/scenarios/drinking.py``)."""
+    diagram: str = ""
+    """Required: which module of :mod:`assistive_drake.scenarios` defines the schema and
+    wires the diagram (``drinking`` → ``assistive_drake/scenarios/drinking.py``)."""
     directives: typing.List[ModelDirective] = dataclasses.field(default_factory=list)
     plant_config: MultibodyPlantConfig = dataclasses.field(
         default_factory=_default_plant_config)
-    arm_model: str = "arm7"
-    """Model instance of the arm; empty for a scene without an arm."""
-    hand_model: str = "hand5"
-    """Model instance of the hand mounted on the arm's flange."""
+    drivers: Drivers = dataclasses.field(default_factory=Drivers)
+    """What drives each model instance (the station's drivers, DESIGN §2)."""
     bottle: BottleConfig = dataclasses.field(default_factory=BottleConfig)
     simulation: SimulationConfig = dataclasses.field(default_factory=SimulationConfig)
     recording: RecordingConfig = dataclasses.field(default_factory=RecordingConfig)
@@ -131,7 +130,11 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         raise ScenarioError(f"{where}: expected a mapping of scenario keys at the top level")
     if "source" in raw:
         raise ScenarioError(f"{where}: source: set by load_scenario, not allowed in the file")
-    diagram = raw.get("diagram", Scenario.diagram)
+    if "diagram" not in raw:
+        from .scenarios import available_diagrams
+        raise ScenarioError(f"{where}: diagram: required (one of "
+                            f"{', '.join(available_diagrams())})")
+    diagram = raw["diagram"]
     check_schema(str, diagram, where, path="diagram")
     from .scenarios import diagram_module  # the per-diagram modules import this one
     module = diagram_module(diagram, where)
@@ -165,6 +168,7 @@ def _check_values(s: Scenario, where: str) -> None:
     check_choice(where, "plant_config.contact_model", pc.contact_model,
                  ("point", "hydroelastic", "hydroelastic_with_fallback"))
     check_choice(where, "bottle.fill", s.bottle.fill, tuple(BOTTLE_FILL_MASS_KG))
+    s.drivers.check(where)
     if not s.directives:
         raise ScenarioError(f"{where}: directives: expected at least one model directive")
     _check_directive_files(s.directives, where, Path(where).parent)

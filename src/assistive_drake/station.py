@@ -1,7 +1,8 @@
-"""The station: a discrete ``MultibodyPlant`` and ``SceneGraph`` built from a scenario.
+"""The station: plant, scene graph and drivers of a scenario, as one Diagram (DESIGN §2).
 
-:func:`add_station` adds the plant of a scenario's model directives to a ``DiagramBuilder``;
-:func:`make_robot_plant` builds the controller's own copy of the arm and hand.
+:func:`make_station` builds it from the scenario's ``directives``, ``plant_config`` and
+``drivers``; :func:`add_station` adds it to a ``DiagramBuilder``; :func:`make_robot_plant`
+builds a controller's own copy of the arm and hand.
 """
 
 from __future__ import annotations
@@ -15,13 +16,16 @@ from pydrake.multibody.parsing import (FlattenModelDirectives, ModelDirectives, 
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.multibody.tree import (JointIndex, ModelInstanceIndex, RotationalInertia,
                                     SpatialInertia)
-from pydrake.systems.framework import Context, DiagramBuilder
+from typing import Callable
+
+from pydrake.systems.framework import (Context, Diagram, DiagramBuilder, InputPort,
+                                       OutputPort)
 from pydrake.geometry import SceneGraph
 
 from .resources import package_xml
 from .scenario import BOTTLE_FILL_MASS_KG, Scenario, ScenarioError, package_map
 
-__all__ = ["Station", "add_station", "bottle_spatial_inertia", "make_parser",
+__all__ = ["Station", "add_station", "make_station", "bottle_spatial_inertia", "make_parser",
            "make_robot_plant", "robot_instances", "robot_state_permutation"]
 
 #: Geometry of the 0.5 L bottle model (models/bottle.sdf): radius, height, shell mass.
@@ -32,14 +36,26 @@ _BOTTLE_SHELL_KG = BOTTLE_FILL_MASS_KG["empty"]
 
 @dataclasses.dataclass
 class Station:
-    """The plant and scene graph of a scenario, and the model instances we address."""
+    """The station: plant, scene graph and the drivers the scenario's ``drivers:`` selects,
+    as one Diagram (named ``station``) whose exported ports are the only way in and out.
+
+    Built by :func:`make_station` / :func:`add_station`. Read a port with :meth:`input` /
+    :meth:`output` (a one-line error names the ports that exist); the plant and the drivers'
+    systems stay reachable for measurements (``station.plant``, :meth:`system`).
+    """
     scenario: Scenario
     plant: MultibodyPlant
     scene_graph: SceneGraph
     arm: ModelInstanceIndex | None
-    """None when the scenario's ``arm_model`` is empty (a scene without an arm)."""
+    """The arm's model instance (``drivers.arm.model_instance``), None without an arm."""
     hand: ModelInstanceIndex | None
     bottle: ModelInstanceIndex | None
+    diagram: Diagram | None = None
+    """The station Diagram (None while its drivers are being added)."""
+    drivers: dict = dataclasses.field(default_factory=dict)
+    """role → :class:`~assistive_drake.drivers.DriverPorts` of the drivers inside."""
+    roles: dict = dataclasses.field(default_factory=dict)
+    """role (``arm``, ``hand``, ``gripper``, ``base``) → its model instance."""
 
     def set_default_parameters(self, plant_context: Context) -> None:
         """Applies what the scenario sets at run time (the bottle's fill) to a context."""
@@ -49,6 +65,39 @@ class Station:
         body = self.plant.get_body(body_index)
         body.SetSpatialInertiaInBodyFrame(
             plant_context, bottle_spatial_inertia(self.scenario.bottle.fill))
+
+    def input(self, name: str) -> InputPort:
+        """The station's exported input port ``name`` (e.g. ``arm.V_WT_commanded``)."""
+        if not self.diagram.HasInputPort(name):
+            raise ScenarioError(self._missing("input", name, self.input_names()))
+        return self.diagram.GetInputPort(name)
+
+    def output(self, name: str) -> OutputPort:
+        """The station's exported output port ``name`` (e.g. ``arm.X_WT``)."""
+        if not self.diagram.HasOutputPort(name):
+            raise ScenarioError(self._missing("output", name, self.output_names()))
+        return self.diagram.GetOutputPort(name)
+
+    def input_names(self) -> list[str]:
+        return [self.diagram.get_input_port(i).get_name()
+                for i in range(self.diagram.num_input_ports())]
+
+    def output_names(self) -> list[str]:
+        return [self.diagram.get_output_port(i).get_name()
+                for i in range(self.diagram.num_output_ports())]
+
+    def system(self, name: str):
+        """A system inside the station by name (``grasp_check``, ``arm_control_kernel``)."""
+        if not self.diagram.HasSubsystemNamed(name):
+            names = ", ".join(s.get_name() for s in self.diagram.GetSystems())
+            raise ScenarioError(f"{self.scenario.source}: the station has no system {name!r} "
+                                f"(it has: {names})")
+        return self.diagram.GetSubsystemByName(name)
+
+    def _missing(self, kind: str, name: str, names: list[str]) -> str:
+        drivers = ", ".join(self.drivers) or "none"
+        return (f"{self.scenario.source}: the station has no {kind} port {name!r} with the "
+                f"drivers of this scenario ({drivers}); its {kind} ports: {', '.join(names)}")
 
 
 def make_parser(plant: MultibodyPlant) -> Parser:
@@ -68,8 +117,30 @@ def _instance(plant: MultibodyPlant, name: str, scenario: Scenario, key: str,
     return None
 
 
-def add_station(builder: DiagramBuilder, scenario: Scenario) -> Station:
-    """Adds the scenario's plant (named ``plant``) and scene graph to ``builder``."""
+def make_station(scenario: Scenario, *,
+                 pre_finalize: Callable[[MultibodyPlant, Parser], None] | None = None,
+                 pre_build: Callable[[DiagramBuilder, "Station"], object] | None = None
+                 ) -> Station:
+    """The station Diagram of a scenario (DESIGN §2), in the manner of ``manipulation``'s
+    ``MakeHardwareStation``.
+
+    Inside: the discrete plant (named ``plant``) and scene graph from ``directives`` and
+    ``plant_config``, then the driver of each role in ``drivers:``
+    (:func:`~assistive_drake.drivers.apply_drivers`). Exported: each driver's ports as
+    ``<role>.<port>``; ``state``, ``body_poses``, ``body_spatial_velocities``,
+    ``contact_results``, ``query_object``; ``<instance>.state`` and
+    ``<instance>.generalized_contact_forces`` of every model instance that moves; the
+    actuation input ``<instance>.actuation`` of every actuated instance no driver drives and
+    ``applied_spatial_force`` (unconnected: zero).
+
+    Args:
+        pre_finalize: ``f(plant, parser)`` before ``Finalize`` (extra joints, as the slip
+            rig's lift joint).
+        pre_build: ``f(builder, station)`` after the drivers, before ``Build``; it may return a
+            :class:`~assistive_drake.drivers.DriverPorts` whose ports are exported unprefixed.
+    """
+    from .drivers import DriverPorts, apply_drivers
+    builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
     plant.set_name("plant")
     scene_graph.set_name("scene_graph")
@@ -79,14 +150,69 @@ def add_station(builder: DiagramBuilder, scenario: Scenario) -> Station:
     except Exception as e:
         raise ScenarioError(f"{scenario.source}: directives: {' '.join(str(e).split())}") \
             from None
+    if pre_finalize is not None:
+        pre_finalize(plant, parser)
     plant.Finalize()
-    return Station(
+    drivers = scenario.drivers
+    roles = {}
+    for role in ("arm", "hand", "gripper", "base"):
+        name = drivers.model_instance(role)
+        if name:
+            roles[role] = _instance(plant, name, scenario, f"drivers.{role}.model_instance",
+                                    True)
+    station = Station(
         scenario=scenario, plant=plant, scene_graph=scene_graph,
-        arm=_instance(plant, scenario.arm_model, scenario, "arm_model",
-                      bool(scenario.arm_model)) if scenario.arm_model else None,
-        hand=_instance(plant, scenario.hand_model, scenario, "hand_model", False),
+        arm=roles.get("arm"), hand=roles.get("hand"),
         bottle=_instance(plant, scenario.bottle.model_instance, scenario,
-                         "bottle.model_instance", False))
+                         "bottle.model_instance", False), roles=roles)
+    if station.hand is not None and station.arm is None:
+        raise ScenarioError(f"{scenario.source}: drivers.hand: a hand driver needs the arm it "
+                            f"is mounted on (drivers.arm)")
+    station.drivers = apply_drivers(builder, station)
+    extra = pre_build(builder, station) if pre_build is not None else None
+    for role, ports in list(station.drivers.items()) + [("", extra or DriverPorts())]:
+        prefix = f"{role}." if role else ""
+        for name, port in ports.inputs.items():
+            targets = port if isinstance(port, list) else [port]
+            builder.ExportInput(targets[0], prefix + name)
+            for other in targets[1:]:
+                builder.ConnectInput(prefix + name, other)
+        for name, port in ports.outputs.items():
+            builder.ExportOutput(port, prefix + name)
+    _export_plant(builder, plant, scene_graph)
+    station.diagram = builder.Build()
+    station.diagram.set_name("station")
+    return station
+
+
+def _export_plant(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph) -> None:
+    builder.ExportOutput(plant.get_state_output_port(), "state")
+    builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
+    builder.ExportOutput(plant.get_body_spatial_velocities_output_port(),
+                         "body_spatial_velocities")
+    builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
+    builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
+    for i in range(1, plant.num_model_instances()):  # 0 is the world
+        instance = ModelInstanceIndex(i)
+        name = plant.GetModelInstanceName(instance)
+        if plant.num_multibody_states(instance) == 0:
+            continue
+        builder.ExportOutput(plant.get_state_output_port(instance), f"{name}.state")
+        builder.ExportOutput(plant.get_generalized_contact_forces_output_port(instance),
+                             f"{name}.generalized_contact_forces")
+        actuation = plant.get_actuation_input_port(instance)
+        if plant.num_actuated_dofs(instance) and not builder.IsConnectedOrExported(actuation):
+            builder.ExportInput(actuation, f"{name}.actuation")
+    if not builder.IsConnectedOrExported(plant.get_applied_spatial_force_input_port()):
+        builder.ExportInput(plant.get_applied_spatial_force_input_port(),
+                            "applied_spatial_force")
+
+
+def add_station(builder: DiagramBuilder, scenario: Scenario, **hooks) -> Station:
+    """Adds :func:`make_station`'s Diagram to ``builder`` (named ``station``)."""
+    station = make_station(scenario, **hooks)
+    builder.AddSystem(station.diagram)
+    return station
 
 
 def bottle_spatial_inertia(fill: str) -> SpatialInertia:
@@ -135,7 +261,7 @@ def make_robot_plant(station: Station, *, hand_joints: bool = True, payload_fram
     scene = station.plant
     context = scene.CreateDefaultContext()
     robot = MultibodyPlant(time_step=time_step)
-    robot.set_name(f"{station.scenario.arm_model}_controller_plant")
+    robot.set_name(f"{scene.GetModelInstanceName(station.arm)}_controller_plant")
     parser = make_parser(robot)
     directives = {d.add_model.name: d.add_model for d in _flat_directives(station.scenario)
                   if d.add_model is not None}

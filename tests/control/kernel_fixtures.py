@@ -35,11 +35,12 @@ def kernel_rig(params=None, command=None, wrench=None, log_period=0.001):
     """
     from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-    from assistive_drake.build import ControlKernelParams, wire_control_kernel
+    from assistive_drake.drivers.arm import ControlKernelParams, wire_control_kernel
     builder = DiagramBuilder()
     plant = builder.AddNamedSystem("plant", robot_plant(time_step=0.001))
     kernel = wire_control_kernel(builder, robot_plant(), plant.get_state_output_port(),
-                                 plant.get_actuation_input_port(), REST_Q,
+                                 plant.get_actuation_input_port(),
+                                 plant.get_net_actuation_output_port(), REST_Q,
                                  params or ControlKernelParams())
     if command is None:
         command = ConstantVectorSource(np.zeros(6))

@@ -6,7 +6,7 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.analysis import Simulator
 
-from assistive_drake.build import ControlKernelParams
+from assistive_drake.drivers.arm import ControlKernelParams
 from assistive_drake.control import (CollisionDetector, CollisionDetector_,
                                      CollisionDetectorParams, VelocityProfileSource)
 from assistive_drake.validation import ScenarioError

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import LeafSystem
 
-from assistive_drake.build import ControlKernelParams
+from assistive_drake.drivers.arm import ControlKernelParams
 from assistive_drake.control.virtual_environment import walls_from_params
 
 from kernel_fixtures import REST_Q, kernel_rig, robot_plant, tcp_pose

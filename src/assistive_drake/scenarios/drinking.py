@@ -11,31 +11,21 @@ import numpy as np
 from matplotlib.figure import Figure
 from pydrake.geometry import Meshcat
 from pydrake.systems.framework import Context, DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput
 
 from ..analysis import plot_hold_run
-from ..build import BuiltDiagram, JointHoldParams, add_joint_hold, add_meshcat
+from ..parts import BuiltDiagram, add_logs, finish
 from ..scenario import Scenario
 from ..station import add_station
 
-__all__ = ["DrinkingScenario", "DrinkingSystems", "SCHEMA", "build"]
-
-
-@dataclasses.dataclass
-class DrinkingSystems:
-    hold: JointHoldParams = dataclasses.field(default_factory=JointHoldParams)
+__all__ = ["DrinkingScenario", "SCHEMA", "build"]
 
 
 @dataclasses.dataclass
 class DrinkingScenario(Scenario):
-    systems: DrinkingSystems = dataclasses.field(default_factory=DrinkingSystems)
+    pass
 
 
 SCHEMA = DrinkingScenario
-
-
-def check(scenario: DrinkingScenario, where: str) -> None:
-    scenario.systems.hold.check(where, "systems.hold")
 
 
 def _metrics(built: BuiltDiagram):
@@ -64,15 +54,15 @@ def _metrics(built: BuiltDiagram):
     return metrics
 
 
-def _figure(built: BuiltDiagram, state_log):
+def _figure(built: BuiltDiagram):
     station = built.station
     plant = station.plant
     tcp = (plant.GetFrameByName("tcp", station.hand) if station.hand is not None
            else plant.GetFrameByName("flange", station.arm))
 
     def figure(context: Context) -> Figure:
-        log = state_log.FindLog(context)
-        t, x = log.sample_times(), log.data()
+        log = built.logs.read(context)
+        t, x = log.times, log.trace("state")
         scratch = plant.CreateDefaultContext()
         q_arm, tcp_xyz, bottle_xyz = [], [], []
         body = (plant.get_body(plant.GetBodyIndices(station.bottle)[0])
@@ -92,21 +82,13 @@ def _figure(built: BuiltDiagram, state_log):
 
 
 def build(scenario: DrinkingScenario, meshcat: Meshcat | None = None) -> BuiltDiagram:
-    """Plant + ``hold_controller`` + a state log (+ Meshcat if given)."""
+    """The station (its drivers as the file says) + a state log (+ Meshcat if given)."""
     builder = DiagramBuilder()
     station = add_station(builder, scenario)
-    add_joint_hold(builder, station, scenario.systems.hold)
-    state_log = LogVectorOutput(station.plant.get_state_output_port(), builder,
-                                publish_period=0.02)
-    state_log.set_name("plant_state_log")
-    visualizer = add_meshcat(builder, station, meshcat, scenario.recording.publish_period)
-    diagram = builder.Build()
-    diagram.set_name(scenario.name or "drinking")
-    built = BuiltDiagram(
-        diagram=diagram, station=station, scenario=scenario, meshcat=meshcat,
-        visualizer=visualizer,
-        notes=["the assistive planner has not landed yet: the drinking diagram holds the arm "
-               "with gravity compensation plus joint damping and keeps the hand open"])
+    logs = add_logs(builder, {"state": station.output("state")}, period=0.02)
+    built = finish(builder, station, meshcat=meshcat, logs=logs, notes=[
+        "the assistive planner has not landed yet: the drinking diagram holds the arm "
+        "with gravity compensation plus joint damping and keeps the hand open"])
     built.metrics = _metrics(built)
-    built.figure = _figure(built, state_log)
+    built.figure = _figure(built)
     return built

@@ -11,14 +11,12 @@ import numpy as np
 from matplotlib.figure import Figure
 from pydrake.geometry import Meshcat
 from pydrake.systems.framework import Context, DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput
 
 from ..analysis.contact_force_meter import ContactForceMeter
 from ..analysis.kernel_plots import plot_reach
-from ..build import (BuiltDiagram, ControlKernelParams, add_control_kernel, add_hand_hold,
-                     add_meshcat)
 from ..control import VelocityProfileSource
 from ..control.virtual_environment import walls_from_params
+from ..parts import BuiltDiagram, add_logs, finish
 from ..scenario import Scenario
 from ..station import add_station
 from ..validation import ScenarioError, check_number
@@ -39,7 +37,6 @@ class ReachSegment:
 
 @dataclasses.dataclass
 class ReachScenario(Scenario):
-    kernel: ControlKernelParams = dataclasses.field(default_factory=ControlKernelParams)
     profile: typing.List[ReachSegment] = dataclasses.field(default_factory=list)
     """The scripted command, segment after segment; zero after the last."""
     log_period: float = 0.005
@@ -49,7 +46,10 @@ SCHEMA = ReachScenario
 
 
 def check(scenario: ReachScenario, where: str) -> None:
-    scenario.kernel.check(where, "kernel")
+    arm = scenario.drivers.arm
+    if arm is None or arm.kernel is None:
+        raise ScenarioError(f"{where}: drivers.arm.kernel: the reach diagram drives the arm "
+                            f"with the control kernel")
     if not scenario.profile:
         raise ScenarioError(f"{where}: profile: expected at least one segment")
     for i, segment in enumerate(scenario.profile):
@@ -76,13 +76,14 @@ def segment_times(segments) -> list[tuple[str, float, float]]:
     return [(s.name, float(e - s.duration), float(e)) for s, e in zip(segments, ends)]
 
 
-def _metrics(built: BuiltDiagram, logs: dict, kernel_params: ControlKernelParams):
-    walls = walls_from_params(kernel_params.walls)
+def _metrics(built: BuiltDiagram, meter: ContactForceMeter):
+    walls = walls_from_params(built.scenario.drivers.arm.kernel.walls)
     segments = segment_times(built.scenario.profile)
 
     def metrics(initial: Context, final: Context) -> dict:
-        t, pose, desired, level, force = _read(logs, final)
-        p, p_d = pose[4:], desired[4:]
+        log = built.logs.read(final)
+        t, level = log.times, log.trace("collision")[0]
+        p, p_d = log.trace("pose")[4:], log.trace("desired")[4:]
         error = np.linalg.norm(p_d - p, axis=0)
         free = np.zeros_like(t, dtype=bool)
         for name, start, end in segments:
@@ -99,9 +100,8 @@ def _metrics(built: BuiltDiagram, logs: dict, kernel_params: ControlKernelParams
             "wall_penetration_m": penetration,
             "contact_detected": bool(detected.size),
             "contact_detected_s": float(t[detected[0]]) if detected.size else None,
-            "peak_contact_force_N": float(
-                built.meter.get_output_port_peak_force().Eval(
-                    built.meter.GetMyContextFromRoot(final))[0]),
+            "peak_contact_force_N": float(meter.get_output_port_peak_force().Eval(
+                meter.GetMyContextFromRoot(final))[0]),
         }
         if detected.size:
             after = t >= t[detected[0]] + 0.5
@@ -113,54 +113,34 @@ def _metrics(built: BuiltDiagram, logs: dict, kernel_params: ControlKernelParams
     return metrics
 
 
-def _read(logs: dict, context: Context):
-    pose_log = logs["pose"].FindLog(context)
-    t = pose_log.sample_times()
-    desired = logs["desired"].FindLog(context).data()
-    level = logs["collision"].FindLog(context).data()[0]
-    force = logs["force"].FindLog(context).data()[0]
-    n = min(len(t), desired.shape[1], len(level), len(force))
-    return t[:n], pose_log.data()[:, :n], desired[:, :n], level[:n], force[:n]
-
-
-def _figure(built: BuiltDiagram, logs: dict):
+def _figure(built: BuiltDiagram):
     def figure(context: Context) -> Figure:
-        t, pose, desired, level, force = _read(logs, context)
-        return plot_reach(t, pose[4:], desired[4:], level, force,
-                          segment_times(built.scenario.profile), built.scenario.kernel.walls)
+        log = built.logs.read(context)
+        return plot_reach(log.times, log.trace("pose")[4:], log.trace("desired")[4:],
+                          log.trace("collision")[0], log.trace("force")[0],
+                          segment_times(built.scenario.profile),
+                          built.scenario.drivers.arm.kernel.walls)
     return figure
 
 
 def build(scenario: ReachScenario, meshcat: Meshcat | None = None) -> BuiltDiagram:
-    """Plant + control kernel (1 kHz) + hand hold + scripted velocity + logs."""
+    """Station (arm: kernel, hand: hold) + scripted velocity + table-force meter + logs."""
     builder = DiagramBuilder()
     station = add_station(builder, scenario)
-    kernel = add_control_kernel(builder, station, scenario.kernel)
-    add_hand_hold(builder, station)
     source = builder.AddNamedSystem("velocity_profile", profile_source(scenario.profile))
-    builder.Connect(source.get_output_port_V_WT_commanded(), kernel.V_WT_commanded)
+    builder.Connect(source.get_output_port_V_WT_commanded(),
+                    station.input("arm.V_WT_commanded"))
     plant = station.plant
     meter = builder.AddNamedSystem("robot_table_force", ContactForceMeter(
         plant, station.scene_graph, [station.arm, station.hand],
         [plant.GetModelInstanceByName("table")]))
-    builder.Connect(plant.get_contact_results_output_port(), meter.get_input_port_contact_results())
-    period = scenario.log_period
-    logs = {
-        "pose": LogVectorOutput(kernel.tcp.get_output_port_X_WT(), builder, period),
-        "desired": LogVectorOutput(kernel.integrator.get_output_port_X_WT_desired(), builder,
-                                   period),
-        "collision": LogVectorOutput(kernel.detector.get_output_port_collision(), builder,
-                                     period),
-        "force": LogVectorOutput(meter.get_output_port_force(), builder, period),
-    }
-    for name, log in logs.items():
-        log.set_name(f"{name}_log")
-    visualizer = add_meshcat(builder, station, meshcat, scenario.recording.publish_period)
-    diagram = builder.Build()
-    diagram.set_name(scenario.name or "reach")
-    built = BuiltDiagram(diagram=diagram, station=station, scenario=scenario, meshcat=meshcat,
-                         visualizer=visualizer)
-    built.kernel, built.meter = kernel, meter
-    built.metrics = _metrics(built, logs, scenario.kernel)
-    built.figure = _figure(built, logs)
+    builder.Connect(station.output("contact_results"), meter.get_input_port_contact_results())
+    logs = add_logs(builder, {"pose": station.output("arm.X_WT"),
+                              "desired": station.output("arm.X_WT_desired"),
+                              "collision": station.output("arm.collision"),
+                              "force": meter.get_output_port_force()}, scenario.log_period)
+    built = finish(builder, station, meshcat=meshcat, logs=logs,
+                   parts={"velocity_profile": source, "meter": meter})
+    built.metrics = _metrics(built, meter)
+    built.figure = _figure(built)
     return built

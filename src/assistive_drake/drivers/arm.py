@@ -1,0 +1,221 @@
+"""Arm drivers: the soft-robotics control kernel (DLR paper §3.1) or a joint hold.
+
+``drivers: {arm: {model_instance: arm7, kernel: {...}}}`` or ``{arm: {hold: {...}}}``.
+"""
+
+# No `from __future__ import annotations`: yaml_load_typed reads the real field types.
+import dataclasses
+import typing
+
+import numpy as np
+from pydrake.systems.framework import DiagramBuilder
+
+from ..control import (CartesianImpedanceController, CartesianImpedanceParams,
+                       CollisionDetector, CollisionDetectorParams, DesiredPoseIntegrator,
+                       DesiredPoseIntegratorParams, JointHoldController, MomentumObserver,
+                       MomentumObserverParams, TcpKinematics, VirtualEnvironment,
+                       VirtualEnvironmentParams)
+from ..validation import ScenarioError, check_number
+from .common import DriverPorts, one_kind
+
+__all__ = ["ArmDriver", "ControlKernelParams", "JointHoldParams", "add_arm_driver",
+           "ControlKernel", "check_explicit_gains", "wire_control_kernel"]
+
+
+@dataclasses.dataclass
+class ControlKernelParams:
+    """Parameters of the soft-robotics control kernel (DLR paper §3.1)."""
+    impedance: CartesianImpedanceParams = dataclasses.field(
+        default_factory=CartesianImpedanceParams)
+    walls: VirtualEnvironmentParams = dataclasses.field(default_factory=VirtualEnvironmentParams)
+    integrator: DesiredPoseIntegratorParams = dataclasses.field(
+        default_factory=DesiredPoseIntegratorParams)
+    observer: MomentumObserverParams = dataclasses.field(default_factory=MomentumObserverParams)
+    detector: CollisionDetectorParams = dataclasses.field(
+        default_factory=CollisionDetectorParams)
+    fused: bool = False
+    """One fused ``ArmControlKernel`` system (the fast path) instead of the six separate
+    systems of the modular wiring (for per-law analysis)."""
+
+    def check(self, where: str, key: str) -> None:
+        for f in dataclasses.fields(self):
+            if f.name != "fused":
+                getattr(self, f.name).check(where, f"{key}.{f.name}")
+
+
+@dataclasses.dataclass
+class JointHoldParams:
+    """Gravity compensation + joint damping (:class:`~assistive_drake.control.JointHoldController`)."""
+    damping: list[float] = dataclasses.field(
+        default_factory=lambda: [8.0, 8.0, 4.0, 4.0, 1.0, 1.0, 0.3])
+    """Joint damping, N·m·s/rad, one per joint (explicit at 1 ms: kd·dt/M_ii < 0.5)."""
+
+    def check(self, where: str, key: str) -> None:
+        for i, value in enumerate(self.damping):
+            check_number(where, f"{key}.damping[{i}]", value, low=0.0)
+
+
+@dataclasses.dataclass
+class ArmDriver:
+    """``drivers.arm``: which model instance is the arm, and exactly one driver kind."""
+    model_instance: str = "arm7"
+    kernel: typing.Optional[ControlKernelParams] = None
+    hold: typing.Optional[JointHoldParams] = None
+
+    def check(self, where: str, key: str) -> None:
+        kind = one_kind(self, ("kernel", "hold"), where, key)
+        getattr(self, kind).check(where, f"{key}.{kind}")
+
+
+def add_arm_driver(builder: DiagramBuilder, station, config: ArmDriver) -> DriverPorts:
+    """Adds the arm's driver inside the station. Exports (kernel): inputs ``V_WT_commanded``,
+    ``payload_kg``; outputs ``X_WT``, ``V_WT``, ``X_WT_desired``, ``contact``, ``collision``,
+    ``external_torque``, ``wall_wrench``, ``active_walls``, ``rejected_inputs``,
+    ``actuation``; (hold): ``X_WT``, ``V_WT``, ``actuation``. Both: ``state``."""
+    from ..station import make_robot_plant
+    plant, arm = station.plant, station.arm
+    where = station.scenario.source
+    robot = make_robot_plant(station, hand_joints=False, payload_frame="tcp")
+    q0 = plant.GetPositions(plant.CreateDefaultContext(), arm)
+    state = plant.get_state_output_port(arm)
+    actuation = plant.get_actuation_input_port(arm)
+    if config.kernel is not None:
+        params = config.kernel
+        if len(params.detector.contact_threshold) != robot.num_positions():
+            raise ScenarioError(f"{where}: drivers.arm.kernel.detector.contact_threshold: "
+                                f"expected {robot.num_positions()} numbers (one per joint), "
+                                f"got {len(params.detector.contact_threshold)}")
+        applied = plant.get_net_actuation_output_port(arm)
+        if params.fused:
+            ports = _add_fused_kernel(builder, robot, state, actuation, applied, q0, params)
+        else:
+            ports = wire_control_kernel(builder, robot, state, actuation, applied, q0,
+                                        params).ports()
+    else:
+        n = robot.num_positions()
+        if len(config.hold.damping) != n:
+            raise ScenarioError(f"{where}: drivers.arm.hold.damping: expected {n} numbers "
+                                f"(one per arm joint), got {len(config.hold.damping)}")
+        kd = np.asarray(config.hold.damping, float)
+        check_explicit_gains(robot, q0, np.zeros(n), kd, station.scenario.plant_config.time_step,
+                             where, "drivers.arm.hold")
+        hold = builder.AddNamedSystem("arm_hold",
+                                      JointHoldController(robot, np.zeros(n), kd, q0))
+        builder.Connect(state, hold.get_input_port_estimated_state())
+        builder.Connect(hold.get_output_port_actuation(), actuation)
+        tcp = builder.AddNamedSystem("tcp_kinematics", TcpKinematics(robot))
+        builder.Connect(state, tcp.get_input_port_estimated_state())
+        ports = DriverPorts(outputs={"X_WT": tcp.get_output_port_X_WT(),
+                                     "V_WT": tcp.get_output_port_V_WT(),
+                                     "actuation": hold.get_output_port_actuation()},
+                            systems={"arm_hold": hold, "tcp_kinematics": tcp})
+    ports.outputs["state"] = state
+    ports.systems["controller_plant"] = robot
+    return ports
+
+
+def _add_fused_kernel(builder, robot, state, actuation, applied, q0, params) -> DriverPorts:
+    from ..control import ArmControlKernel
+    kernel = builder.AddNamedSystem("arm_control_kernel", ArmControlKernel(robot, params, q0))
+    builder.Connect(state, kernel.get_input_port_estimated_state())
+    builder.Connect(applied, kernel.get_input_port_applied_actuation())
+    builder.Connect(kernel.get_output_port_actuation(), actuation)
+    outputs = {name: kernel.GetOutputPort(name) for name in (
+        "X_WT", "V_WT", "X_WT_desired", "contact", "collision", "external_torque",
+        "wall_wrench", "active_walls", "rejected_inputs", "actuation")}
+    return DriverPorts(
+        inputs={"V_WT_commanded": kernel.get_input_port_V_WT_commanded(),
+                "payload_kg": kernel.get_input_port_payload_kg()},
+        outputs=outputs, systems={"arm_control_kernel": kernel})
+
+
+@dataclasses.dataclass
+class ControlKernel:
+    """The six systems of the modular kernel (:func:`wire_control_kernel`)."""
+    robot_plant: object
+    tcp: TcpKinematics
+    walls: VirtualEnvironment
+    integrator: DesiredPoseIntegrator
+    impedance: CartesianImpedanceController
+    observer: MomentumObserver
+    detector: CollisionDetector
+
+    @property
+    def V_WT_commanded(self):
+        return self.integrator.get_input_port_V_WT_commanded()
+
+    def ports(self) -> DriverPorts:
+        """The kernel's ports as the arm driver exports them."""
+        inputs = {"V_WT_commanded": self.V_WT_commanded}
+        if hasattr(self.impedance, "get_input_port_payload_kg"):
+            # One exported input reaches both: the payload is part of each one's model.
+            inputs["payload_kg"] = [self.impedance.get_input_port_payload_kg(),
+                                    self.observer.get_input_port_payload_kg()]
+        tcp, walls, detector = self.tcp, self.walls, self.detector
+        return DriverPorts(
+            inputs=inputs,
+            outputs={"X_WT": tcp.get_output_port_X_WT(), "V_WT": tcp.get_output_port_V_WT(),
+                     "X_WT_desired": self.integrator.get_output_port_X_WT_desired(),
+                     "contact": detector.get_output_port_contact(),
+                     "collision": detector.get_output_port_collision(),
+                     "external_torque": self.observer.get_output_port_external_torque(),
+                     "wall_wrench": walls.get_output_port_wall_wrench(),
+                     "active_walls": walls.get_output_port_active_walls(),
+                     "rejected_inputs": self.integrator.get_output_port_rejected_inputs(),
+                     "actuation": self.impedance.get_output_port_actuation()},
+            systems={s.get_name(): s for s in (tcp, walls, self.integrator, self.impedance,
+                                               self.observer, detector)})
+
+
+def wire_control_kernel(builder: DiagramBuilder, robot, state, actuation, applied, q_nominal,
+                        params: ControlKernelParams) -> ControlKernel:
+    """The kernel as six systems (``tcp_kinematics``, ``virtual_environment``,
+    ``desired_pose_integrator``, ``cartesian_impedance``, ``momentum_observer``,
+    ``collision_detector``) for any arm: ``robot`` its controller plant, ``state`` the output
+    port of its [q; v], ``actuation`` the input port of its joint torques, ``applied`` the
+    output port of the torque the plant applied (the observer integrates that, e.g. the
+    plant's ``net_actuation``), ``q_nominal`` the posture whose elbow position the null
+    space keeps."""
+    tcp = builder.AddNamedSystem("tcp_kinematics", TcpKinematics(robot))
+    walls = builder.AddNamedSystem("virtual_environment",
+                                   VirtualEnvironment(robot, params.walls))
+    integrator = builder.AddNamedSystem("desired_pose_integrator",
+                                        DesiredPoseIntegrator(params.integrator))
+    impedance = builder.AddNamedSystem(
+        "cartesian_impedance", CartesianImpedanceController(robot, params.impedance, q_nominal))
+    observer = builder.AddNamedSystem("momentum_observer",
+                                      MomentumObserver(robot, params.observer))
+    detector = builder.AddNamedSystem("collision_detector",
+                                      CollisionDetector(robot, params.detector))
+    for system in (tcp, walls, impedance, observer, detector):
+        builder.Connect(state, system.get_input_port_estimated_state())
+    builder.Connect(tcp.get_output_port_X_WT(), integrator.get_input_port_X_WT())
+    builder.Connect(walls.get_output_port_wall_wrench(), integrator.get_input_port_wall_wrench())
+    builder.Connect(detector.get_output_port_collision(), integrator.get_input_port_collision())
+    builder.Connect(integrator.get_output_port_X_WT_desired(),
+                    impedance.get_input_port_X_WT_desired())
+    builder.Connect(walls.get_output_port_wall_torque(),
+                    impedance.get_input_port_feedforward_torque())
+    builder.Connect(impedance.get_output_port_actuation(), actuation)
+    builder.Connect(applied, observer.get_input_port_actuation())
+    builder.Connect(observer.get_output_port_external_torque(),
+                    detector.get_input_port_external_torque())
+    return ControlKernel(robot, tcp, walls, integrator, impedance, observer, detector)
+
+
+def check_explicit_gains(robot, q0, kp, kd, dt: float, where: str, key: str) -> None:
+    """Refuses gains that an explicit loop at step ``dt`` would make unstable at ``q0``.
+
+    The controller's output is sampled once per plant step, so per joint the damping acts
+    explicitly: kd·dt/M_ii must stay well below 2 (we ask < 0.5), and kp·dt²/M_ii < 0.5.
+    """
+    context = robot.CreateDefaultContext()
+    robot.SetPositions(context, q0)
+    m = np.diag(robot.CalcMassMatrix(context))
+    names = robot.GetPositionNames(add_model_instance_prefix=False)
+    for i in range(len(m)):
+        if kd[i] * dt / m[i] >= 0.5 or kp[i] * dt**2 / m[i] >= 0.5:
+            raise ScenarioError(
+                f"{where}: {key}: gains kp={kp[i]:g}, kd={kd[i]:g} of joint "
+                f"{names[i]} are too stiff for its inertia {m[i]:.3g} kg·m² at a {dt:g} s step "
+                f"(need kd·dt/M < 0.5 and kp·dt²/M < 0.5)")

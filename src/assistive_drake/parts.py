@@ -1,0 +1,145 @@
+"""Parts that sit outside the station, and :func:`finish`, which makes a :class:`BuiltDiagram`.
+
+A top-level diagram is the station plus parts, composed (DESIGN §2)::
+
+    builder = DiagramBuilder()
+    station = add_station(builder, scenario)
+    source = builder.AddNamedSystem("velocity_profile", ...)
+    builder.Connect(source.get_output_port(), station.input("arm.V_WT_commanded"))
+    logs = add_logs(builder, {"X_WT": station.output("arm.X_WT")}, period=0.005)
+    built = finish(builder, station, logs=logs)
+
+Each ``add_*`` returns a dataclass of its systems and ports.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, Callable
+
+import numpy as np
+from matplotlib.figure import Figure
+from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder, OutputPort
+from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
+
+from .scenario import Scenario
+from .station import Station
+
+__all__ = ["BuiltDiagram", "LogTrace", "Logs", "add_logs", "add_meshcat", "finish"]
+
+
+@dataclasses.dataclass
+class LogTrace:
+    """What a set of logs recorded in one simulation (one context)."""
+    times: np.ndarray
+    data: dict[str, np.ndarray]
+    """name → (size, samples), trimmed to the samples every log has."""
+
+    def trace(self, name: str) -> np.ndarray:
+        """The (size, samples) array logged for ``name``."""
+        if name not in self.data:
+            raise KeyError(f"no log named {name!r} (logged: {', '.join(self.data)})")
+        return self.data[name]
+
+    def at(self, t: float) -> dict[str, np.ndarray]:
+        """Every log's sample at the last sample time ≤ t."""
+        k = max(0, int(np.searchsorted(self.times, t + 1e-12, side="right")) - 1)
+        return {name: d[:, k] for name, d in self.data.items()}
+
+    def index(self, t: float) -> int:
+        return max(0, int(np.searchsorted(self.times, t + 1e-12, side="right")) - 1)
+
+
+@dataclasses.dataclass
+class Logs:
+    """Vector logs of named ports, all at one period (systems named ``<name>_log``)."""
+    sinks: dict[str, VectorLogSink]
+    period: float
+
+    def read(self, context: Context) -> LogTrace:
+        """The logged samples in ``context`` (a root context of the built diagram)."""
+        logs = {name: sink.FindLog(context) for name, sink in self.sinks.items()}
+        if not logs:
+            return LogTrace(np.zeros(0), {})
+        n = min(log.num_samples() for log in logs.values())
+        first = next(iter(logs.values()))
+        return LogTrace(first.sample_times()[:n].copy(),
+                        {name: log.data()[:, :n].copy() for name, log in logs.items()})
+
+
+def add_logs(builder: DiagramBuilder, ports: dict[str, OutputPort], period: float) -> Logs:
+    """Logs each port every ``period`` seconds into a ``VectorLogSink`` named ``<name>_log``."""
+    if not period > 0:
+        raise ValueError(f"add_logs: period must be > 0 s, got {period}")
+    sinks = {}
+    for name, port in ports.items():
+        sink = LogVectorOutput(port, builder, publish_period=period)
+        sink.set_name(f"{name}_log")
+        sinks[name] = sink
+    return Logs(sinks, period)
+
+
+def add_meshcat(builder: DiagramBuilder, station: Station, meshcat: Meshcat | None,
+                publish_period: float) -> MeshcatVisualizer | None:
+    """Adds the station's illustration geometry to ``meshcat`` (if any), named
+    ``meshcat_visualizer``."""
+    if meshcat is None:
+        return None
+    params = MeshcatVisualizerParams(publish_period=publish_period, role=Role.kIllustration)
+    visualizer = MeshcatVisualizer.AddToBuilder(builder, station.output("query_object"),
+                                                meshcat, params)
+    visualizer.set_name("meshcat_visualizer")
+    return visualizer
+
+
+@dataclasses.dataclass
+class BuiltDiagram:
+    """A built diagram and what running and measuring it needs."""
+    diagram: Diagram
+    station: Station
+    scenario: Scenario
+    meshcat: Meshcat | None = None
+    visualizer: MeshcatVisualizer | None = None
+    logs: Logs | None = None
+    parts: dict[str, Any] = dataclasses.field(default_factory=dict)
+    """The parts outside the station by name (each a typed dataclass or a system)."""
+    start_positions: np.ndarray | None = None
+    """The arm's start posture, when the diagram chose one (e.g. by inverse kinematics)."""
+    notes: list[str] = dataclasses.field(default_factory=list)
+    """What a user should know about this diagram (printed by the CLI)."""
+    metrics: Callable[[Context, Context], dict] | None = None
+    """``metrics(initial_context, final_context)`` → scenario-specific numbers."""
+    figure: Callable[[Context], Figure] | None = None
+    """``figure(final_context)`` → the run's figure, drawn from the diagram's logs."""
+    build_time_s: float = 0.0
+
+    def create_context(self) -> Context:
+        """A default context with the scenario's run-time parameters applied."""
+        context = self.diagram.CreateDefaultContext()
+        self.station.set_default_parameters(self.station.plant.GetMyMutableContextFromRoot(context))
+        return context
+
+    def driver(self, name: str):
+        """A system inside the station by name (``grasp_check``, ``collision_detector``)."""
+        return self.station.system(name)
+
+    def part(self, name: str):
+        if name not in self.parts:
+            raise KeyError(f"no part named {name!r} (parts: {', '.join(self.parts)})")
+        return self.parts[name]
+
+
+def finish(builder: DiagramBuilder, station: Station, *, meshcat: Meshcat | None = None,
+           logs: Logs | None = None, parts: dict[str, Any] | None = None,
+           notes: list[str] | None = None,
+           start_positions: np.ndarray | None = None) -> BuiltDiagram:
+    """Adds Meshcat (if given), builds the diagram (named after the scenario) and returns the
+    :class:`BuiltDiagram`; set its ``metrics`` and ``figure`` afterwards."""
+    scenario = station.scenario
+    visualizer = add_meshcat(builder, station, meshcat, scenario.recording.publish_period)
+    diagram = builder.Build()
+    diagram.set_name(scenario.name or scenario.diagram)
+    return BuiltDiagram(diagram=diagram, station=station, scenario=scenario, meshcat=meshcat,
+                        visualizer=visualizer, logs=logs, parts=dict(parts or {}),
+                        notes=list(notes or []), start_positions=start_positions)
