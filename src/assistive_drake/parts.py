@@ -26,7 +26,8 @@ from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 from .scenario import Scenario
 from .station import Station
 
-__all__ = ["BuiltDiagram", "LogTrace", "Logs", "add_logs", "add_meshcat", "finish"]
+__all__ = ["BuiltDiagram", "HmiPart", "LogTrace", "Logs", "add_hmi", "add_logs", "add_meshcat",
+           "finish"]
 
 
 @dataclasses.dataclass
@@ -143,3 +144,83 @@ def finish(builder: DiagramBuilder, station: Station, *, meshcat: Meshcat | None
     return BuiltDiagram(diagram=diagram, station=station, scenario=scenario, meshcat=meshcat,
                         visualizer=visualizer, logs=logs, parts=dict(parts or {}),
                         notes=list(notes or []), start_positions=start_positions)
+
+
+@dataclasses.dataclass
+class HmiPart:
+    """An HMI's systems and the two ports every HMI has (DESIGN §5.3)."""
+    kind: str
+    velocity: OutputPort
+    """Commanded TCP velocity (2 or 3, m/s, world frame)."""
+    trigger: OutputPort
+    """1.0 for the bin in which a trigger fires."""
+    systems: dict[str, Any]
+    inputs: dict[str, Any] = dataclasses.field(default_factory=dict)
+    """Inputs left for the caller (participant: ``p_WT``, ``p_WG``, ``trigger_cue``; switch,
+    voice: ``command``; voice: ``offset``)."""
+    dims: int = 2
+
+
+def add_hmi(builder: DiagramBuilder, config, *, where: str = "",
+            base_dir: str = ".") -> HmiPart:
+    """Adds the HMI that ``config`` (:class:`~assistive_drake.hmi_config.HmiConfig`) selects.
+
+    Systems are named ``participant``, ``kalman_decoder``, ``trigger_classifier`` (the
+    simulated BCI), or ``hmi`` (every other kind).
+    """
+    from pathlib import Path
+
+    from .hmi import (FuzzyCommandInterpreter, KalmanVelocityDecoder, ScriptedHmiSource,
+                      SimulatedParticipant, SwitchHmiSource, TriggerClassifier, UdpHmiSource,
+                      load_decoder)
+    from .validation import ScenarioError
+    kind = config.kind(where)
+    if kind == "participant":
+        c = config.participant
+        path = Path(c.decoder)
+        path = path if path.is_absolute() else Path(base_dir) / path
+        try:
+            decoder_file = load_decoder(path)
+        except (OSError, ValueError) as e:
+            raise ScenarioError(f"{where}: hmi.participant.decoder: {e}") from None
+        if decoder_file.trigger is None:
+            raise ScenarioError(f"{where}: hmi.participant.decoder: {path} has no trigger model")
+        params = c.participant or decoder_file.participant()
+        if params is None:
+            raise ScenarioError(f"{where}: hmi.participant.participant: the decoder file has "
+                                f"no participant; give one")
+        participant = builder.AddNamedSystem("participant", SimulatedParticipant(params))
+        decoder = builder.AddNamedSystem(
+            "kalman_decoder", KalmanVelocityDecoder(decoder_file.decoder, c.steady_state))
+        trigger = builder.AddNamedSystem("trigger_classifier",
+                                         TriggerClassifier(decoder_file.trigger))
+        counts = participant.get_output_port_spike_counts()
+        builder.Connect(counts, decoder.GetInputPort("spike_counts"))
+        builder.Connect(counts, trigger.GetInputPort("spike_counts"))
+        return HmiPart(kind, decoder.GetOutputPort("velocity"),
+                       trigger.GetOutputPort("trigger"),
+                       {"participant": participant, "kalman_decoder": decoder,
+                        "trigger_classifier": trigger},
+                       {"p_WT": participant.get_input_port_p_WT(),
+                        "p_WG": participant.get_input_port_p_WG(),
+                        "trigger_cue": participant.get_input_port_trigger_cue()},
+                       dims=decoder_file.decoder.dims)
+    if kind == "scripted":
+        c = config.scripted
+        system = ScriptedHmiSource([e.t for e in c.entries], [e.velocity for e in c.entries],
+                                   [e.trigger for e in c.entries], bin_s=c.bin_s)
+        inputs, dims = {}, len(c.entries[0].velocity)
+    elif kind == "switch":
+        system = SwitchHmiSource(config.switch)
+        inputs, dims = {"command": system.GetInputPort("command")}, config.switch.dims
+    elif kind == "voice":
+        system = FuzzyCommandInterpreter(config.voice)
+        inputs = {"command": system.GetInputPort("command"),
+                  "offset": system.GetInputPort("offset")}
+        dims = system.GetOutputPort("velocity").size()
+    else:
+        system = UdpHmiSource(config.udp)
+        inputs, dims = {}, config.udp.dims
+    system = builder.AddNamedSystem("hmi", system)
+    return HmiPart(kind, system.GetOutputPort("velocity"), system.GetOutputPort("trigger"),
+                   {"hmi": system}, inputs, dims=dims)
