@@ -15,9 +15,10 @@ def test_drinking_builds_with_named_systems(drinking):
     assert len(names) == len(set(names))
     for name in names:
         assert name and "@" not in name, f"unnamed system: {name}"
-    for expected in ("plant", "scene_graph", "hold_controller", "robot_state",
-                     "robot_actuation"):
-        assert expected in names
+    assert "station" in names and "state_log" in names
+    inner = [s.get_name() for s in built.station.diagram.GetSystems()]
+    for expected in ("plant", "scene_graph", "arm_hold", "tcp_kinematics", "hand_hold"):
+        assert expected in inner
     assert built.build_time_s > 0
     assert any("gravity compensation" in n for n in built.notes)
 
@@ -34,11 +35,13 @@ def test_unknown_diagram_is_a_scenario_error(drinking, tmp_path):
 
 
 def test_missing_arm_instance_is_a_scenario_error(drinking):
-    bad = dataclasses.replace(drinking, arm_model="arm9")
-    with pytest.raises(ScenarioError, match="arm_model: no model instance named 'arm9'"):
+    arm = dataclasses.replace(drinking.drivers.arm, model_instance="arm9")
+    bad = dataclasses.replace(drinking, drivers=dataclasses.replace(drinking.drivers, arm=arm))
+    with pytest.raises(ScenarioError,
+                       match="drivers.arm.model_instance: no model instance named 'arm9'"):
         build_diagram(bad)
 
 
 def test_graphviz_string(drinking):
     dot = build_diagram(drinking).diagram.GetGraphvizString(max_depth=1)
-    assert "hold_controller" in dot and "plant" in dot
+    assert "station" in dot and "state_log" in dot

@@ -8,7 +8,8 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 from assistive_drake.scenario import (Scenario, ScenarioError, available_scenarios,
                                       load_scenario)
 
-GOOD_DIRECTIVES = """directives:
+GOOD_DIRECTIVES = """diagram: drinking
+directives:
 - add_directives:
     file: package://assistive_drake/drinking.dmd.yaml
 """
@@ -21,7 +22,7 @@ BAD_FILES = [
      ["simulation.duraton: unknown key", "duration"]),
     ("unknown_plant_config_key", GOOD_DIRECTIVES + "plant_config: {time_stpe: 0.001}\n",
      ["plant_config.time_stpe: unknown key", "time_step"]),
-    ("unknown_directive", "directives:\n- add_modle: {name: x, file: y.sdf}\n",
+    ("unknown_directive", "diagram: drinking\ndirectives:\n- add_modle: {name: x, file: y.sdf}\n",
      ["directives[0].add_modle: unknown key", "add_model"]),
     ("float_is_text", GOOD_DIRECTIVES + "simulation: {duration: ten}\n",
      ["simulation.duration: expected a number", "'ten'"]),
@@ -31,20 +32,21 @@ BAD_FILES = [
      ["recording.html: expected true or false", "3"]),
     ("section_is_scalar", GOOD_DIRECTIVES + "simulation: 3\n",
      ["simulation: expected a mapping (SimulationConfig)"]),
-    ("directives_not_list", "directives: {add_model: 1}\n",
+    ("directives_not_list", "diagram: drinking\ndirectives: {add_model: 1}\n",
      ["directives: expected a list"]),
-    ("joint_position_is_text", """directives:
+    ("joint_position_is_text", """diagram: drinking
+directives:
 - add_model:
     name: arm7
     file: package://assistive_drake/arm7.sdf
     default_joint_positions: {joint1: [up]}
 """, ["directives[0].add_model.default_joint_positions.joint1: expected a number"]),
-    ("missing_model_file", "directives:\n- add_model: {name: x, "
+    ("missing_model_file", "diagram: drinking\ndirectives:\n- add_model: {name: x, "
      "file: package://assistive_drake/no_such_robot.sdf}\n",
      ["directives[0].add_model.file: model file", "no_such_robot.sdf", "not found"]),
-    ("missing_directives_file", "directives:\n- add_directives: {file: nowhere.dmd.yaml}\n",
+    ("missing_directives_file", "diagram: drinking\ndirectives:\n- add_directives: {file: nowhere.dmd.yaml}\n",
      ["directives[0].add_directives.file: model file", "nowhere.dmd.yaml", "not found"]),
-    ("unknown_package", "directives:\n- add_model: {name: x, file: package://drake_models/x.sdf}\n",
+    ("unknown_package", "diagram: drinking\ndirectives:\n- add_model: {name: x, file: package://drake_models/x.sdf}\n",
      ["directives[0].add_model.file", "unknown package 'drake_models'"]),
     ("negative_duration", GOOD_DIRECTIVES + "simulation: {duration: -1}\n",
      ["simulation.duration: expected a finite number > 0", "-1"]),
@@ -58,11 +60,21 @@ BAD_FILES = [
      ["bottle.fill: expected one of empty, half, full", "'overflowing'"]),
     ("diagram_not_text", GOOD_DIRECTIVES + "diagram: [drinking]\n",
      ["diagram: expected a string"]),
-    ("negative_gain", GOOD_DIRECTIVES + "systems: {hold: {arm_damping: [1, -2]}}\n",
-     ["systems.hold.arm_damping[1]: expected a finite number >= 0", "-2"]),
-    ("gain_not_list", GOOD_DIRECTIVES + "systems: {hold: {arm_damping: 2}}\n",
-     ["systems.hold.arm_damping: expected a list", "2"]),
-    ("no_directives", "simulation: {duration: 1}\n",
+    ("negative_gain", GOOD_DIRECTIVES + "drivers: {arm: {hold: {damping: [1, -2]}}}\n",
+     ["drivers.arm.hold.damping[1]: expected a finite number >= 0", "-2"]),
+    ("gain_not_list", GOOD_DIRECTIVES + "drivers: {arm: {hold: {damping: 2}}}\n",
+     ["drivers.arm.hold.damping: expected a list", "2"]),
+    ("unknown_driver", GOOD_DIRECTIVES + "drivers: {arm: {impedance: {}}}\n",
+     ["drivers.arm.impedance: unknown key", "kernel, hold"]),
+    ("unknown_role", GOOD_DIRECTIVES + "drivers: {leg: {hold: {}}}\n",
+     ["drivers.leg: unknown key", "arm, hand"]),
+    ("two_driver_kinds", GOOD_DIRECTIVES + "drivers: {arm: {hold: {}, kernel: {}}}\n",
+     ["drivers.arm: expected exactly one of kernel, hold, got kernel, hold"]),
+    ("no_driver_kind", GOOD_DIRECTIVES + "drivers: {hand: {model_instance: hand5}}\n",
+     ["drivers.hand: expected exactly one of cascade, hold, got none"]),
+    ("no_diagram", "directives: []\n", ["diagram: required (one of", "drinking"]),
+    ("old_layout_kernel", GOOD_DIRECTIVES + "kernel: {}\n", ["kernel: unknown key"]),
+    ("no_directives", "diagram: drinking\nsimulation: {duration: 1}\n",
      ["directives: expected at least one model directive"]),
     ("not_yaml", "simulation: [1, 2\nrecording: 3\n", ["not valid YAML"]),
     ("top_is_list", "- 1\n- 2\n", ["expected a mapping of scenario keys"]),

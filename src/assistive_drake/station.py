@@ -160,12 +160,17 @@ def make_station(scenario: Scenario, *,
         if name:
             roles[role] = _instance(plant, name, scenario, f"drivers.{role}.model_instance",
                                     True)
+    if "arm" in roles and "hand" not in roles:
+        # An undriven hand is still on the flange: the arm's controllers carry it.
+        mounted = _mounted_on(plant, roles["arm"])
+        if mounted is not None:
+            roles["hand"] = mounted
     station = Station(
         scenario=scenario, plant=plant, scene_graph=scene_graph,
         arm=roles.get("arm"), hand=roles.get("hand"),
         bottle=_instance(plant, scenario.bottle.model_instance, scenario,
                          "bottle.model_instance", False), roles=roles)
-    if station.hand is not None and station.arm is None:
+    if drivers.hand is not None and station.arm is None:
         raise ScenarioError(f"{scenario.source}: drivers.hand: a hand driver needs the arm it "
                             f"is mounted on (drivers.arm)")
     station.drivers = apply_drivers(builder, station)
@@ -183,6 +188,17 @@ def make_station(scenario: Scenario, *,
     station.diagram = builder.Build()
     station.diagram.set_name("station")
     return station
+
+
+def _mounted_on(plant: MultibodyPlant, arm: ModelInstanceIndex) -> ModelInstanceIndex | None:
+    """The model instance welded onto a body of ``arm`` (its end effector), if any."""
+    for i in range(plant.num_joints()):
+        joint = plant.get_joint(JointIndex(i))
+        child = joint.child_body().model_instance()
+        if (joint.parent_body().model_instance() == arm and child != arm
+                and joint.num_velocities() == 0):
+            return child
+    return None
 
 
 def _export_plant(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph) -> None:

@@ -147,7 +147,7 @@ class ControlKernel:
     def ports(self) -> DriverPorts:
         """The kernel's ports as the arm driver exports them."""
         inputs = {"V_WT_commanded": self.V_WT_commanded}
-        if hasattr(self.impedance, "get_input_port_payload_kg"):
+        if all(hasattr(s, "get_input_port_payload_kg") for s in (self.impedance, self.observer)):
             # One exported input reaches both: the payload is part of each one's model.
             inputs["payload_kg"] = [self.impedance.get_input_port_payload_kg(),
                                     self.observer.get_input_port_payload_kg()]

@@ -3,9 +3,14 @@
 ``drivers: {hand: {model_instance: hand5, cascade: {...}}}`` or ``{hand: {hold: {...}}}``::
 
     hand.command ─▶ HandDriver ─q_fd─▶ FingerPdCascade ─τ_fm─▶ FingerJointDrive ─▶ plant (hand)
-                        │ f_fd            ▲ τ_f                                   │
+     (200 Hz)           │ f_fd            ▲ τ_f      (1 kHz)                      │
                         ▼                 └──── FingerTorqueSensor ◀─ contact τ ──┘
-                 FrictionConeGraspCheck ◀── τ_f, hand state ──▶ hand.grasp_state
+                 FrictionConeGraspCheck (200 Hz) ◀── τ_f, hand state ──▶ hand.grasp_state
+
+The 1 kHz loop (cascade, drive, sensor, and the check's torque low-pass) is Drake's C++ blocks
+by default (``cascade: {loop: linear}``: ``LinearSystem``, ``Saturation``, ``Multiplexer``,
+generated from the same parameters by :mod:`assistive_drake.hand.finger_loop_blocks`), or the
+Python systems (``loop: python``); both compute the same numbers.
 """
 
 # No `from __future__ import annotations`: yaml_load_typed reads the real field types.
@@ -15,13 +20,19 @@ import typing
 import numpy as np
 from pydrake.multibody.parsing import FlattenModelDirectives, ModelDirectives
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import Demultiplexer, MatrixGain, Multiplexer
+from pydrake.systems.primitives import (Demultiplexer, LinearSystem, MatrixGain, Multiplexer,
+                                        Saturation)
 
 from ..control import JointHoldController
 from ..hand import (FingerJointDrive, FingerJointDriveParams, FingerPdCascade,
                     FingerPdCascadeParams, FingerTorqueSensor, FingerTorqueSensorParams,
-                    FrictionConeGraspCheck, FrictionConeGraspCheckParams, HandDriver,
+                    FrictionConeGraspCheck, FrictionConeGraspCheckParams,
                     HandDriverParams, HandKinematics)
+from ..hand import HandDriver as GraspPlanner  # the system; HandDriver here is the config
+from ..hand.finger_loop_blocks import (cascade_state_space, drive_state_space,
+                                       sensor_state_space, torque_filter_state_space)
+from ..hand.finger_torque_noise import FingerTorqueNoise
+from ..hand.friction_cone_grasp_check import filter_factor
 from ..validation import ScenarioError, check_number
 from .arm import check_explicit_gains
 from .common import DriverPorts, one_kind
@@ -39,10 +50,25 @@ class HandCascadeParams:
     driver: HandDriverParams = dataclasses.field(default_factory=HandDriverParams)
     check: FrictionConeGraspCheckParams = dataclasses.field(
         default_factory=FrictionConeGraspCheckParams)
+    loop: str = "linear"
+    """The 1 kHz finger loop: ``linear`` (Drake's C++ blocks) or ``python`` (the
+    FingerPdCascade, FingerJointDrive and FingerTorqueSensor systems)."""
 
     def check_values(self, where: str, key: str) -> None:
         for f in dataclasses.fields(self):
-            getattr(self, f.name).check(where, f"{key}.{f.name}")
+            if f.name != "loop":
+                getattr(self, f.name).check(where, f"{key}.{f.name}")
+        if self.loop not in LOOPS:
+            raise ScenarioError(f"{where}: {key}.loop: expected one of {', '.join(LOOPS)}, "
+                                f"got {self.loop!r}")
+        periods = {self.cascade.period, self.drive.period, self.sensor.period, self.check.period}
+        if len(periods) != 1:
+            raise ScenarioError(f"{where}: {key}: the finger loop's periods (cascade, drive, "
+                                f"sensor, check) must be equal, got {sorted(periods)}")
+
+
+#: The finger loop's implementations (``cascade.loop``).
+LOOPS = ("linear", "python")
 
 
 @dataclasses.dataclass
@@ -112,34 +138,16 @@ def _add_cascade(builder, station, params: HandCascadeParams) -> DriverPorts:
         raise ScenarioError(f"{scenario.source}: drivers.hand: the hand's joints in the scene "
                             f"are not in the model's order")
     _check_hand_actuation(station)
-    kp, kd = params.cascade.per_joint(kinematics.joint_names)
-    c = params.cascade
-    n = kinematics.num_joints
-    driver = builder.AddNamedSystem("hand_driver", HandDriver(kinematics, kp, params.driver))
-    cascade = builder.AddNamedSystem(
-        "finger_pd_cascade", FingerPdCascade(kp, kd, c.k_t, c.k_j, c.period))
-    drive = builder.AddNamedSystem("finger_joint_drive",
-                                   FingerJointDrive(kinematics.effort, params.drive))
-    sensor = builder.AddNamedSystem(
-        "finger_torque_sensor",
-        FingerTorqueSensor(n, params.sensor, scenario.simulation.seed))
-    check = builder.AddNamedSystem("grasp_check",
-                                   FrictionConeGraspCheck(kinematics, params.check))
+    kp, _ = params.cascade.per_joint(kinematics.joint_names)
+    driver = builder.AddNamedSystem("hand_driver", GraspPlanner(kinematics, kp, params.driver))
+    add_loop = _add_linear_loop if params.loop == "linear" else _add_python_loop
+    loop = add_loop(builder, station, kinematics, params)
+    check = builder.AddNamedSystem("grasp_check", FrictionConeGraspCheck(
+        kinematics, params.check, filtered_input=params.loop == "linear"))
     hand_state = plant.get_state_output_port(station.hand)
-    builder.Connect(plant.get_generalized_contact_forces_output_port(station.hand),
-                    sensor.get_input_port_generalized_contact_forces())
-    builder.Connect(hand_state, cascade.get_input_port_estimated_state())
-    builder.Connect(driver.get_output_port_desired_position(),
-                    cascade.get_input_port_desired_position())
-    builder.Connect(sensor.get_output_port_measured_torque(),
-                    cascade.get_input_port_measured_torque())
-    builder.Connect(cascade.get_output_port_commanded_torque(),
-                    drive.get_input_port_commanded_torque())
-    builder.Connect(drive.get_output_port_actuation(),
-                    plant.get_actuation_input_port(station.hand))
+    builder.Connect(driver.get_output_port_desired_position(), loop["desired_position"])
     builder.Connect(hand_state, check.get_input_port_estimated_state())
-    builder.Connect(sensor.get_output_port_measured_torque(),
-                    check.get_input_port_measured_torque())
+    builder.Connect(loop["check_torque"], check.get_input_port_measured_torque())
     builder.Connect(driver.get_output_port_desired_force(),
                     check.get_input_port_desired_force())
     return DriverPorts(
@@ -149,10 +157,85 @@ def _add_cascade(builder, station, params: HandCascadeParams) -> DriverPorts:
                  "force_angle": check.get_output_port_force_angle(),
                  "force_error": check.get_output_port_force_error(),
                  "desired_force": driver.get_output_port_desired_force(),
-                 "measured_torque": sensor.get_output_port_measured_torque()},
-        systems={"kinematics": kinematics, "hand_driver": driver, "finger_pd_cascade": cascade,
-                 "finger_joint_drive": drive, "finger_torque_sensor": sensor,
-                 "grasp_check": check})
+                 "measured_torque": loop["measured_torque"]},
+        systems={"kinematics": kinematics, "hand_driver": driver, "grasp_check": check,
+                 **loop["systems"]})
+
+
+def _add_python_loop(builder, station, kinematics, params: HandCascadeParams) -> dict:
+    """FingerPdCascade, FingerJointDrive, FingerTorqueSensor (Python systems)."""
+    plant, n, c = station.plant, kinematics.num_joints, params.cascade
+    kp, kd = c.per_joint(kinematics.joint_names)
+    cascade = builder.AddNamedSystem(
+        "finger_pd_cascade", FingerPdCascade(kp, kd, c.k_t, c.k_j, c.period))
+    drive = builder.AddNamedSystem("finger_joint_drive",
+                                   FingerJointDrive(kinematics.effort, params.drive))
+    sensor = builder.AddNamedSystem(
+        "finger_torque_sensor",
+        FingerTorqueSensor(n, params.sensor, station.scenario.simulation.seed))
+    builder.Connect(plant.get_generalized_contact_forces_output_port(station.hand),
+                    sensor.get_input_port_generalized_contact_forces())
+    builder.Connect(plant.get_state_output_port(station.hand),
+                    cascade.get_input_port_estimated_state())
+    builder.Connect(sensor.get_output_port_measured_torque(),
+                    cascade.get_input_port_measured_torque())
+    builder.Connect(cascade.get_output_port_commanded_torque(),
+                    drive.get_input_port_commanded_torque())
+    builder.Connect(drive.get_output_port_actuation(),
+                    plant.get_actuation_input_port(station.hand))
+    measured = sensor.get_output_port_measured_torque()
+    return {"desired_position": cascade.get_input_port_desired_position(),
+            "measured_torque": measured, "check_torque": measured,
+            "systems": {"finger_pd_cascade": cascade, "finger_joint_drive": drive,
+                        "finger_torque_sensor": sensor}}
+
+
+def _add_linear_loop(builder, station, kinematics, params: HandCascadeParams) -> dict:
+    """The same loop from Drake's C++ blocks (:mod:`~assistive_drake.hand.finger_loop_blocks`):
+
+    hand state, q_fd, τ_f ─▶ mux ─▶ finger_pd_cascade (LinearSystem) ─▶ finger_drive_limit
+    (Saturation) ─▶ finger_joint_drive (LinearSystem) ─▶ plant; contact τ (, noise) ─▶
+    finger_torque_sensor (LinearSystem) ─▶ τ_f ─▶ finger_torque_filter (LinearSystem) ─▶ check.
+    """
+    plant, n, c = station.plant, kinematics.num_joints, params.cascade
+    kp, kd = c.per_joint(kinematics.joint_names)
+    h = c.period
+    mux = builder.AddNamedSystem("finger_pd_cascade_inputs", Multiplexer([2 * n, n, n]))
+    cascade = builder.AddNamedSystem("finger_pd_cascade", LinearSystem(
+        *cascade_state_space(kp, kd, c.k_t, c.k_j, h), time_period=h))
+    limit = builder.AddNamedSystem("finger_drive_limit",
+                                   Saturation(-kinematics.effort, kinematics.effort))
+    drive = builder.AddNamedSystem("finger_joint_drive", LinearSystem(
+        *drive_state_space(n, params.drive.time_constant, h), time_period=h))
+    sigma = params.sensor.noise_std
+    sensor = builder.AddNamedSystem("finger_torque_sensor", LinearSystem(
+        *sensor_state_space(n, sigma), time_period=h))
+    torque_filter = builder.AddNamedSystem("finger_torque_filter", LinearSystem(
+        *torque_filter_state_space(n, filter_factor(params.check)), time_period=h))
+    systems = {"finger_pd_cascade": cascade, "finger_drive_limit": limit,
+               "finger_joint_drive": drive, "finger_torque_sensor": sensor,
+               "finger_torque_filter": torque_filter}
+    contact = plant.get_generalized_contact_forces_output_port(station.hand)
+    if sigma > 0:
+        noise = builder.AddNamedSystem("finger_torque_noise", FingerTorqueNoise(
+            n, params.sensor, station.scenario.simulation.seed))
+        sensor_in = builder.AddNamedSystem("finger_torque_sensor_inputs", Multiplexer([n, n]))
+        builder.Connect(contact, sensor_in.get_input_port(0))
+        builder.Connect(noise.get_output_port_noise(), sensor_in.get_input_port(1))
+        builder.Connect(sensor_in.get_output_port(0), sensor.get_input_port())
+        systems.update(finger_torque_noise=noise, finger_torque_sensor_inputs=sensor_in)
+    else:
+        builder.Connect(contact, sensor.get_input_port())
+    builder.Connect(plant.get_state_output_port(station.hand), mux.get_input_port(0))
+    builder.Connect(sensor.get_output_port(), mux.get_input_port(2))
+    builder.Connect(mux.get_output_port(0), cascade.get_input_port())
+    builder.Connect(cascade.get_output_port(), limit.get_input_port())
+    builder.Connect(limit.get_output_port(), drive.get_input_port())
+    builder.Connect(drive.get_output_port(), plant.get_actuation_input_port(station.hand))
+    builder.Connect(sensor.get_output_port(), torque_filter.get_input_port())
+    return {"desired_position": mux.get_input_port(1),
+            "measured_torque": sensor.get_output_port(),
+            "check_torque": torque_filter.get_output_port(), "systems": systems}
 
 
 def _check_hand_actuation(station) -> None:
