@@ -86,10 +86,10 @@ def test_render(tmp_path, capsys):
     if shutil.which("dot"):
         text = target.read_text()
         assert text.lstrip().startswith("<?xml") and "<svg" in text
-        assert "hold_controller" in text
+        assert "arm_hold" in text and "hand_hold" in text  # the station's drivers
     else:
         assert "apt-get install graphviz" in out
-        assert "hold_controller" in target.with_suffix(".dot").read_text()
+        assert "arm_hold" in target.with_suffix(".dot").read_text()
 
 
 def test_console_script_is_installed():

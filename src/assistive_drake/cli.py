@@ -13,6 +13,7 @@ Extending it: a diagram module (``assistive_drake/scenarios/NAME.py``) may add o
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import logging
 import math
 import shutil
@@ -85,7 +86,8 @@ def _register_commands(sub) -> None:
 
 
 def _scenario_options(scenario, extra: list[str]):
-    """Parses the options the scenario's diagram module adds to ``run`` (exit 2 if bad)."""
+    """Parses the options the scenario's diagram module adds to ``run`` (exit 2 if bad);
+    returns the scenario with them applied (a new one: a loaded scenario is never mutated)."""
     from .scenarios import diagram_module
     module = diagram_module(scenario.diagram, scenario.source)
     parser = argparse.ArgumentParser(prog=f"assistive-drake run {scenario.name}",
@@ -95,8 +97,10 @@ def _scenario_options(scenario, extra: list[str]):
         add(parser)
     args = parser.parse_args(extra)
     apply = getattr(module, "apply_arguments", None)
-    if apply is not None:
-        apply(scenario, args)
+    if apply is None:
+        return scenario
+    changed = apply(scenario, args)
+    return scenario if changed is None else changed
 
 
 def _cmd_run(args) -> int:
@@ -108,11 +112,13 @@ def _cmd_run(args) -> int:
     from .simulate import simulate, write_html, write_metrics
 
     scenario = load_scenario(args.name)
-    _scenario_options(scenario, ["--help"] if args.options else args.extra)
+    scenario = _scenario_options(scenario, ["--help"] if args.options else args.extra)
     if args.seed is not None:
-        scenario.simulation.seed = args.seed
+        scenario = dataclasses.replace(scenario, simulation=dataclasses.replace(
+            scenario.simulation, seed=args.seed))
     if args.no_html:
-        scenario.recording.html = False
+        scenario = dataclasses.replace(scenario, recording=dataclasses.replace(
+            scenario.recording, html=False))
     out = args.out if args.out is not None else Path("out") / scenario.name
     meshcat = Meshcat() if scenario.recording.html else None
     built = build_diagram(scenario, meshcat)

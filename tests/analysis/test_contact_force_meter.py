@@ -5,8 +5,8 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from assistive_drake.analysis.contact_force_meter import ContactForceMeter
-from assistive_drake.build import add_joint_hold
-from assistive_drake.scenarios.drinking import DrinkingSystems
+import dataclasses
+
 from assistive_drake.scenario import BOTTLE_FILL_MASS_KG
 from assistive_drake.station import add_station
 
@@ -14,10 +14,9 @@ from assistive_drake.station import add_station
 @pytest.mark.parametrize("fill", ["half", "full"])
 def test_resting_bottle_weighs_on_the_table(drinking, fill):
     builder = DiagramBuilder()
-    scenario = type(drinking)(**{**drinking.__dict__})
-    scenario.bottle = type(drinking.bottle)(model_instance="bottle", fill=fill)
-    station = add_station(builder, scenario)
-    add_joint_hold(builder, station, DrinkingSystems().hold)
+    scenario = dataclasses.replace(drinking,
+                                   bottle=dataclasses.replace(drinking.bottle, fill=fill))
+    station = add_station(builder, scenario)  # the drinking file's drivers: arm and hand hold
     plant = station.plant
     table, bottle = (plant.GetModelInstanceByName(n) for n in ("table", "bottle"))
     meters = [builder.AddNamedSystem(name, ContactForceMeter(plant, station.scene_graph, a, b))
@@ -27,7 +26,7 @@ def test_resting_bottle_weighs_on_the_table(drinking, fill):
     for meter in meters:
         assert meter.get_input_port_contact_results().get_name() == "contact_results"
         assert meter.get_output_port_force().get_name() == "force"
-        builder.Connect(plant.get_contact_results_output_port(),
+        builder.Connect(station.output("contact_results"),
                         meter.get_input_port_contact_results())
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
