@@ -33,8 +33,9 @@ def test_ports(plant):
 
 
 def test_static_recursion_by_hand(plant):
-    """At rest (q̇ = 0, p = 0) with τ_m = g − τ_e: s₀ = 0, r_k = −K s_k,
-    s_{k+1} = s_k + h(−τ_e + r_k) ⇒ r_k = τ_e (1 − (1 − K h)^(k−1)) for k ≥ 1."""
+    """At rest (q̇ = 0, p = 0) with τ_m = g − τ_e: the first update starts the observer
+    (s₁ = p = 0, r₁ = 0), then s_k = s_{k−1} + h(−τ_e + r_{k−1}), r_k = −K s_k
+    ⇒ r_k = τ_e (1 − (1 − K h)^(k−1)) for k ≥ 1."""
     K, h = 150.0, 0.001
     o = MomentumObserver(plant, MomentumObserverParams(gain=K, period=h))
     ctx = o.CreateDefaultContext()
@@ -60,6 +61,9 @@ def test_autodiff_and_linearize(plant):
     plant.SetPositions(pc, REST_Q)
     # Equilibrium: at rest, holding gravity exactly, nothing external.
     o.get_input_port_actuation().FixValue(ctx, -plant.CalcGravityGeneralizedForces(pc))
+    state = ctx.get_discrete_state_vector().CopyToVector()
+    state[-1] = 1.0  # started (a fresh observer's first update only starts it)
+    ctx.SetDiscreteState(state)
     lin = Linearize(o, ctx, input_port_index=o.get_input_port_actuation().get_index())
     # ∂s⁺/∂τ_m = h·I; ∂r⁺/∂r = 0 (r⁺ depends on s, not on r).
     np.testing.assert_allclose(lin.B()[:7], 0.001 * np.eye(7), atol=1e-12)

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import LeafSystem
 
-from assistive_drake.drivers.arm import ControlKernelParams
+from assistive_drake.control import ArmControlKernelParams
 from assistive_drake.control.virtual_environment import walls_from_params
 
 from kernel_fixtures import REST_Q, kernel_rig, robot_plant, tcp_pose
@@ -37,7 +37,7 @@ class Replay(LeafSystem):
 
 def _tight_walls():
     p = tcp_pose(robot_plant(), REST_Q)[0].translation()
-    params = ControlKernelParams()
+    params = ArmControlKernelParams()
     params.walls.box_min = list(p + [-0.03, -0.03, -0.5])
     params.walls.box_max = list(p + [0.03, 0.5, 0.03])
     params.walls.table_z = float(p[2] - 0.03)
@@ -50,7 +50,10 @@ def _tight_walls():
 def rig():
     params = _tight_walls()
     replay = Replay()
-    diagram, plant, kernel, logs = kernel_rig(params, command=replay, log_period=0.001)
+    # The fused kernel: the one the station's arm driver uses (it equals the modular wiring
+    # to 1e-10, tests/control/test_arm_control_kernel.py).
+    diagram, plant, kernel, logs = kernel_rig(params, command=replay, log_period=0.001,
+                                              fused=True)
     return diagram, plant, replay, logs, walls_from_params(params.walls)
 
 
@@ -81,12 +84,8 @@ def _velocities(draw):
     return np.array(rows)
 
 
-@pytest.mark.slow
-@settings(max_examples=200, deadline=None, derandomize=True, database=None,
-          suppress_health_check=[HealthCheck.function_scoped_fixture,
-                                 HealthCheck.too_slow])
-@given(draw=sequence)
-def test_walls_hold_under_hostile_input(rig, draw):
+def _run(rig, draw) -> float:
+    """One hostile run; returns the worst wall penetration (m, < 0: never touched)."""
     diagram, plant, replay, logs, walls = rig
     replay.sequence = _velocities(draw)
     context = diagram.CreateDefaultContext()
@@ -98,24 +97,23 @@ def test_walls_hold_under_hostile_input(rig, draw):
     assert np.all(np.abs(u) <= EFFORT[:, None] + 1e-9), "torque limit exceeded"
     worst = max(-min(float(w.signed_distance_and_normal(p[:, k])[0])
                      for k in range(p.shape[1])) for w in walls)
-    _record(worst)
     assert worst <= 0.01, f"penetrated a wall by {1e3 * worst:.1f} mm"
-
-
-_WORST = []
-
-
-def _record(value):
-    _WORST.append(value)
+    return worst
 
 
 @pytest.mark.slow
-def test_hostile_runs_reached_the_walls():
-    """The property above means something only if many runs pressed on the walls (runs after
-    the hypothesis test, in file order); prints the worst penetration."""
-    if not _WORST:
-        pytest.skip("run with test_walls_hold_under_hostile_input")
-    touched = np.mean(np.array(_WORST) > 0)
-    print(f"\nworst wall penetration over {len(_WORST)} hostile runs: "
-          f"{1e3 * max(_WORST):.2f} mm; {100 * touched:.0f}% of runs pressed on a wall")
+def test_walls_hold_under_hostile_input(rig):
+    """The property, and that it means something: many runs must press on a wall."""
+    worst = []
+
+    @settings(max_examples=200, deadline=None, derandomize=True, database=None,
+              suppress_health_check=[HealthCheck.too_slow])
+    @given(draw=sequence)
+    def hostile(draw):
+        worst.append(_run(rig, draw))
+
+    hostile()
+    touched = np.mean(np.array(worst) > 0)
+    print(f"\nworst wall penetration over {len(worst)} hostile runs: "
+          f"{1e3 * max(worst):.2f} mm; {100 * touched:.0f}% of runs pressed on a wall")
     assert touched >= 0.25

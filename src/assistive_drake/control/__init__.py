@@ -1,5 +1,6 @@
 """Arm control: the soft-robotics control kernel (DLR paper §3.1) and simple holds."""
 
+from .arm_control_kernel import ArmControlKernel, ArmControlKernel_, ArmControlKernelParams
 from .cartesian_impedance_controller import (CartesianImpedanceController,
                                              CartesianImpedanceController_,
                                              CartesianImpedanceParams)
@@ -13,6 +14,7 @@ from .velocity_profile_source import VelocityProfileSource
 from .virtual_environment import VirtualEnvironment, VirtualEnvironment_, VirtualEnvironmentParams
 
 __all__ = [
+    "ArmControlKernel", "ArmControlKernel_", "ArmControlKernelParams",
     "CartesianImpedanceController", "CartesianImpedanceController_", "CartesianImpedanceParams",
     "CollisionDetector", "CollisionDetector_", "CollisionDetectorParams",
     "DesiredPoseIntegrator", "DesiredPoseIntegrator_", "DesiredPoseIntegratorParams",

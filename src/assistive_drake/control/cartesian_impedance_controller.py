@@ -6,13 +6,16 @@ import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.math import inv, sqrt
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import BasicVector_, LeafSystem_
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import (BasicVector_, LeafSystem_, NumericParameterIndex,
+                                       ValueProducer)
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from .robot_model import RobotModel, quaternion_error
+from .robot_model import RobotModel, quaternion_error, quaternion_from_rotation_matrix
 
 __all__ = ["CartesianImpedanceController", "CartesianImpedanceController_",
-           "CartesianImpedanceParams"]
+           "CartesianImpedanceParams", "impedance_stiffness", "impedance_torque",
+           "limit_torque"]
 
 
 @dataclasses.dataclass
@@ -40,6 +43,60 @@ class CartesianImpedanceParams:
             check_number(where, f"{key}.{name}", getattr(self, name), low=0.0)
 
 
+def impedance_stiffness(params: CartesianImpedanceParams) -> np.ndarray:
+    """The diagonal of K (6,): rotational then translational, as the [ω; v] rows of J."""
+    return np.r_[np.full(3, params.rotational_stiffness),
+                 np.full(3, params.translational_stiffness)]
+
+
+def _sqrt_each(a):
+    return np.sqrt(a) if a.dtype != object else np.array([sqrt(x) for x in a])
+
+
+def impedance_torque(X_WT, X_WT_desired, v, J_WT, M_inv, g, tau_ff, K, damping_ratio,
+                     elbow=None):
+    """The law of :class:`CartesianImpedanceController`, eq. (D2) with the null-space elbow
+    term of (D3); any scalar type.
+
+    Args:
+        X_WT, X_WT_desired: TCP pose and desired pose ``[qw, qx, qy, qz, x, y, z]``.
+        v: q̇; J_WT: 6×nv TCP Jacobian ([ω; v] rows); M_inv: M(q)⁻¹; g: g(q).
+        tau_ff: feed-forward joint torque added before the limits (the walls' τ_VE).
+        K: diagonal stiffness (6,) (:func:`impedance_stiffness`); damping_ratio: ζ.
+        elbow: None, or ``(J_elbow, p_elbow, p_elbow_nominal, k_elbow, d_elbow)``.
+
+    Returns:
+        τ in generalized coordinates, before the limits (:func:`limit_torque`).
+    """
+    X_WT, X_WT_desired = np.asarray(X_WT), np.asarray(X_WT_desired)
+    q_d = X_WT_desired[:4] / sqrt(X_WT_desired[:4] @ X_WT_desired[:4])
+    error = np.concatenate([quaternion_error(q_d, X_WT[:4]), X_WT_desired[4:7] - X_WT[4:7]])
+    JM = J_WT @ M_inv
+    Lambda = inv(JM @ J_WT.T)
+    D = (2.0 * damping_ratio) * _sqrt_each(K * np.diag(Lambda))
+    F = K * error - D * (J_WT @ v)
+    tau = J_WT.T @ F + g + tau_ff
+    if elbow is not None:
+        J_e, p_e, p_e_nominal, k_e, d_e = elbow
+        f_e = k_e * (p_e_nominal - p_e) - d_e * (J_e @ v)
+        y = J_e.T @ f_e
+        # N y with N = I − Jᵀ Λ J M⁻¹ (dynamically consistent), without forming N.
+        tau = tau + (y - J_WT.T @ (Lambda @ (JM @ y)))
+    return tau
+
+
+def limit_torque(tau, limits):
+    """(clip(τ, −τ_max, τ_max), whether any joint hit its limit); any scalar type."""
+    tau = np.asarray(tau)
+    if tau.dtype != object:
+        u = np.clip(tau, -limits, limits)
+        return u, bool(np.any(np.abs(tau) > limits))
+    # t·0 ± lim keeps the scalar type (AutoDiffXd) of a clipped entry.
+    u = np.array([t * 0.0 + lim if t > lim else (t * 0.0 - lim if t < -lim else t)
+                  for t, lim in zip(tau, limits)])
+    return u, any(abs(t.value()) > lim for t, lim in zip(tau, limits))
+
+
 @TemplateSystem.define("CartesianImpedanceController_", T_list=[float, AutoDiffXd])
 def CartesianImpedanceController_(T):
 
@@ -53,6 +110,7 @@ def CartesianImpedanceController_(T):
             - estimated_state
             - X_WT_desired
             - feedforward_torque
+            - payload_kg (optional)
             output_ports:
             - actuation
             - torque_limited
@@ -69,7 +127,8 @@ def CartesianImpedanceController_(T):
 
         τ_ff is added before the limits (the virtual walls' τ_VE, eq. 3). g(q), M, J come
         from the controller's own plant (the arm with the hand welded as one body and a
-        ``payload`` body at the TCP whose mass is the numeric parameter ``payload_kg``).
+        ``payload`` body at the TCP whose mass is the ``payload_kg`` input when it is
+        connected, else the numeric parameter ``payload_kg``).
         ``torque_limited`` is 1 when any joint hit its limit. The output is direct
         feedthrough: inside the 1 ms discrete plant it is evaluated at 1 kHz.
 
@@ -96,17 +155,29 @@ def CartesianImpedanceController_(T):
             nominal.set_state(np.r_[q_nominal, np.zeros(n)])
             self._p_elbow_nominal = nominal.elbow.CalcPoseInWorld(
                 nominal.context).translation()
-            self._K = np.r_[np.full(3, params.rotational_stiffness),
-                            np.full(3, params.translational_stiffness)]
+            self._K = impedance_stiffness(params)
+            self._elbow_on = params.elbow_stiffness > 0 or params.elbow_damping > 0
             self._state = self.DeclareVectorInputPort(name="estimated_state", size=2 * n)
             self._desired = self.DeclareVectorInputPort(name="X_WT_desired", size=7)
             self._feedforward = self.DeclareVectorInputPort(name="feedforward_torque", size=n)
+            self._payload = self.DeclareVectorInputPort(name="payload_kg", size=1)
             self._payload_index = self.DeclareNumericParameter(
                 model_vector=BasicVector_[T]([params.payload_kg]))
+            # The law once per distinct inputs: both outputs read it.
+            self._law = self.DeclareCacheEntry(
+                description="impedance_torque",
+                value_producer=ValueProducer(allocate=lambda: AbstractValue.Make(None),
+                                             calc=self._calc_law),
+                prerequisites_of_calc={
+                    self.input_port_ticket(port.get_index()) for port in
+                    (self._state, self._desired, self._feedforward, self._payload)}
+                | {self.numeric_parameter_ticket(NumericParameterIndex(self._payload_index))})
             self._actuation = self.DeclareVectorOutputPort(
-                name="actuation", size=n, calc=self._calc_actuation)
+                name="actuation", size=n, calc=self._calc_actuation,
+                prerequisites_of_calc={self._law.ticket()})
             self._limited = self.DeclareVectorOutputPort(
-                name="torque_limited", size=1, calc=self._calc_limited)
+                name="torque_limited", size=1, calc=self._calc_limited,
+                prerequisites_of_calc={self._law.ticket()})
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._plant_float, other._params, other._q_nominal,
@@ -121,6 +192,9 @@ def CartesianImpedanceController_(T):
         def get_input_port_feedforward_torque(self):
             return self._feedforward
 
+        def get_input_port_payload_kg(self):
+            return self._payload
+
         def get_output_port_actuation(self):
             return self._actuation
 
@@ -128,67 +202,34 @@ def CartesianImpedanceController_(T):
             return self._limited
 
         def set_payload_mass(self, context, mass: float) -> None:
-            """Sets the mass carried at the TCP (e.g. the grasped bottle)."""
+            """Sets the mass carried at the TCP (e.g. the grasped bottle) when the
+            ``payload_kg`` input is not connected."""
             context.get_mutable_numeric_parameter(self._payload_index).SetAtIndex(0, mass)
 
-        def _torque(self, context) -> np.ndarray:
-            robot = self._robot
-            x = self._state.Eval(context)
-            n = robot.nq
-            v = x[n:]
-            robot.set_state(x)
-            robot.set_payload_mass(context.get_numeric_parameter(self._payload_index)[0])
-            X = robot.X_WT()
-            desired = self._desired.Eval(context)
-            q_d = desired[:4] / sqrt(desired[:4] @ desired[:4])
-            error = np.concatenate([quaternion_error(q_d, X.rotation().ToQuaternion().wxyz()),
-                                    desired[4:7] - X.translation()])
-            J = robot.J_WT()
-            M = robot.mass_matrix()
-            M_inv = inv(M)
-            Lambda = inv(J @ M_inv @ J.T)
-            D = np.array([2.0 * self._params.damping_ratio * sqrt(self._K[i] * Lambda[i, i])
-                          for i in range(6)])
-            F = self._K * error - D * (J @ v)
-            tau = J.T @ F + robot.gravity() + self._feedforward.Eval(context)
-            if self._params.elbow_stiffness > 0 or self._params.elbow_damping > 0:
-                Je = robot.Jv_point(robot.elbow)
-                p_e = robot.elbow.CalcPoseInWorld(robot.context).translation()
-                f_e = (self._params.elbow_stiffness * (self._p_elbow_nominal - p_e)
-                       - self._params.elbow_damping * (Je @ v))
-                N = np.eye(n) - J.T @ Lambda @ J @ M_inv
-                tau = tau + N @ (Je.T @ f_e)
-            return robot.generalized_to_actuation(tau)
+        def _payload_mass(self, context):
+            if self._payload.HasValue(context):
+                return self._payload.Eval(context)[0]
+            return context.get_numeric_parameter(self._payload_index).GetAtIndex(0)
 
-        def _memo_torque(self, context):
-            """_torque, computed once per distinct inputs and parameter (Drake evaluates the
-            actuation twice per step: for the plant and for the observer). The law is
-            stateless, so equal inputs give equal torques."""
-            if T != float:
-                return self._torque(context)
-            key = b"".join(np.asarray(port.Eval(context)).tobytes() for port in
-                           (self._state, self._desired, self._feedforward)) + \
-                context.get_numeric_parameter(self._payload_index).value().tobytes()
-            memo = getattr(self, "_memo", None)
-            if memo is not None and memo[0] == key:
-                return memo[1]
-            tau = self._torque(context)
-            self._memo = (key, tau)
-            return tau
+        def _calc_law(self, context, value):
+            robot = self._robot
+            k = robot.kinematics(self._state.Eval(context), self._payload_mass(context),
+                                 dynamics=True, elbow=self._elbow_on)
+            X_WT = np.concatenate([quaternion_from_rotation_matrix(k.R_WT), k.p_WT])
+            p = self._params
+            elbow = ((k.J_elbow, k.p_elbow, self._p_elbow_nominal, p.elbow_stiffness,
+                      p.elbow_damping) if self._elbow_on else None)
+            tau = impedance_torque(X_WT, self._desired.Eval(context), k.v, k.J_WT, k.M_inv,
+                                   k.g, robot.Bt.T @ self._feedforward.Eval(context), self._K,
+                                   p.damping_ratio, elbow)
+            value.set_value(limit_torque(robot.generalized_to_actuation(tau),
+                                         robot.effort_limits))
 
         def _calc_actuation(self, context, output):
-            tau = self._memo_torque(context)
-            limits = self._robot.effort_limits
-            # t·0 ± lim keeps the scalar type (AutoDiffXd) of a clipped entry.
-            clipped = [t * 0.0 + lim if t > lim else (t * 0.0 - lim if t < -lim else t)
-                       for t, lim in zip(tau, limits)]
-            output.SetFromVector(np.array(clipped))
+            output.SetFromVector(self._law.Eval(context)[0])
 
         def _calc_limited(self, context, output):
-            tau = self._memo_torque(context)
-            hit = any(abs(float(t.value() if isinstance(t, AutoDiffXd) else t)) > lim
-                      for t, lim in zip(tau, self._robot.effort_limits))
-            output.SetFromVector([1.0 if hit else 0.0])
+            output.SetFromVector([1.0 if self._law.Eval(context)[1] else 0.0])
 
     return Impl
 

@@ -1,7 +1,7 @@
 """Contact and collision detection with hysteresis, from the external joint torques."""
 
 import dataclasses
-import typing
+import math
 
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
@@ -10,9 +10,10 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from .robot_model import RobotModel
+from .robot_model import RobotModel, scalar_values
 
-__all__ = ["CollisionDetector", "CollisionDetector_", "CollisionDetectorParams"]
+__all__ = ["CollisionDetector", "CollisionDetector_", "CollisionDetectorParams",
+           "detector_step"]
 
 NONE, CONTACT, COLLISION = 0, 1, 2
 
@@ -44,6 +45,47 @@ class CollisionDetectorParams:
 
 def _value(x) -> float:
     return x.value() if isinstance(x, AutoDiffXd) else float(x)
+
+
+def detector_step(state, tau_ext, J_WT, threshold, collision_factor, release_ratio):
+    """The law of :class:`CollisionDetector`, one period; any scalar type.
+
+    Args:
+        state: ``[level, d_x, d_y, d_z]``.
+        tau_ext: the estimated external joint torques (the observer's r).
+        J_WT: 6×nv TCP Jacobian ([ω; v] rows), for the direction of the force.
+        threshold: per-joint contact thresholds; collision_factor, release_ratio: as
+            :class:`CollisionDetectorParams`.
+
+    Returns:
+        The next state ``[level, d]``.
+    """
+    tau = np.asarray(tau_ext)
+    values = scalar_values(tau)
+    finite = bool(np.all(np.isfinite(values)))
+    rho = float(np.max(np.abs(values) / threshold)) if finite else 0.0
+    level = _value(state[0])
+    if not finite:  # a faulty torque estimate: stop (not retract: no direction)
+        level = max(level, CONTACT)
+    elif rho >= collision_factor:
+        level = COLLISION
+    elif level == COLLISION and rho >= release_ratio * collision_factor:
+        level = COLLISION
+    elif rho >= 1.0:
+        level = CONTACT
+    elif level >= CONTACT and rho >= release_ratio:
+        level = CONTACT
+    else:
+        level = NONE
+    direction = state[1:4]
+    if level >= CONTACT and finite:
+        f = (inv(J_WT @ J_WT.T) @ (J_WT @ tau))[3:]
+        norm = math.sqrt(float(sum(_value(x) ** 2 for x in f)))
+        if norm > 1e-9:
+            direction = f / norm
+    elif level == NONE:
+        direction = state[1:4] * 0.0
+    return np.concatenate([[state[0] * 0.0 + level], direction])
 
 
 @TemplateSystem.define("CollisionDetector_", T_list=[float, AutoDiffXd])
@@ -84,7 +126,7 @@ def CollisionDetector_(T):
             self._threshold = np.asarray(params.contact_threshold, dtype=float)
             self._state = self.DeclareVectorInputPort(name="estimated_state", size=2 * n)
             self._torque = self.DeclareVectorInputPort(name="external_torque", size=n)
-            self._index = self.DeclareDiscreteState(4)
+            self._index = self.DeclareDiscreteState(num_state_variables=4)
             self._collision = self.DeclareStateOutputPort(name="collision",
                                                           state_index=self._index)
             self._contact = self.DeclareVectorOutputPort(
@@ -114,37 +156,11 @@ def CollisionDetector_(T):
 
         def _update(self, context, discrete_state):
             p = self._params
-            tau = np.asarray(self._torque.Eval(context))
-            values = np.array([_value(t) for t in tau])
-            finite = bool(np.all(np.isfinite(values)))
-            rho = float(np.max(np.abs(values) / self._threshold)) if finite else 0.0
-            state = context.get_discrete_state(self._index).CopyToVector()
-            level = _value(state[0])
-            if not finite:  # a faulty torque estimate: stop (not retract: no direction)
-                level = max(level, CONTACT)
-            elif rho >= p.collision_factor:
-                level = COLLISION
-            elif level == COLLISION and rho >= p.release_ratio * p.collision_factor:
-                level = COLLISION
-            elif rho >= 1.0:
-                level = CONTACT
-            elif level >= CONTACT and rho >= p.release_ratio:
-                level = CONTACT
-            else:
-                level = NONE
-            direction = state[1:4]
-            if level >= CONTACT and np.all(np.isfinite(values)):
-                robot = self._robot
-                robot.set_state(self._state.Eval(context))
-                J = robot.J_WT()
-                f = (inv(J @ J.T) @ (J @ tau))[3:]
-                norm = np.sqrt(sum(_value(x) ** 2 for x in f))
-                if norm > 1e-9:
-                    direction = f / norm
-            elif level == NONE:
-                direction = state[1:4] * 0.0
-            discrete_state.get_mutable_vector(self._index).SetFromVector(
-                np.concatenate([[state[0] * 0.0 + level], direction]))
+            k = self._robot.kinematics(self._state.Eval(context))
+            discrete_state.get_mutable_vector(self._index).SetFromVector(detector_step(
+                context.get_discrete_state(self._index).CopyToVector(),
+                self._torque.Eval(context), k.J_WT, self._threshold, p.collision_factor,
+                p.release_ratio))
 
     return Impl
 

@@ -1,6 +1,7 @@
 """Desired TCP pose from a commanded velocity, shaped at the walls (DLR paper, eqs. 5, 6)."""
 
 import dataclasses
+import math
 
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
@@ -8,9 +9,10 @@ from pydrake.math import sqrt
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from .robot_model import quaternion_error, quaternion_exp, quaternion_multiply
+from .robot_model import quaternion_error, quaternion_exp, quaternion_multiply, scalar_values
 
-__all__ = ["DesiredPoseIntegrator", "DesiredPoseIntegrator_", "DesiredPoseIntegratorParams"]
+__all__ = ["DesiredPoseIntegrator", "DesiredPoseIntegrator_", "DesiredPoseIntegratorParams",
+           "desired_pose_initial_state", "desired_pose_step"]
 
 
 @dataclasses.dataclass
@@ -49,6 +51,100 @@ def _value(x) -> float:
 
 def _norm(v):
     return sqrt(v @ v)
+
+
+STATE_SIZE = 13
+"""[X_WT_desired (7), rejected count, reflex latched (0/1), retracted distance,
+blocked direction (3)]."""
+
+
+def desired_pose_initial_state(X_WT) -> np.ndarray:
+    """The integrator's state at initialization: the desired pose is the measured one."""
+    X_WT = np.asarray(X_WT)
+    return np.concatenate([X_WT, X_WT[:6] * 0.0])
+
+
+def desired_pose_step(state, X_WT, V_WT_commanded, f_V, collision,
+                      p: DesiredPoseIntegratorParams) -> np.ndarray:
+    """The law of :class:`DesiredPoseIntegrator` (eqs. D5, D6 and the reflexes), one period.
+
+    Args:
+        state: the 13-vector ``[X_WT_desired (7), rejected, latched, retracted,
+            blocked (3)]``.
+        X_WT: the measured TCP pose ``[qw, qx, qy, qz, x, y, z]``.
+        V_WT_commanded: the commanded TCP velocity [ω; v] (world).
+        f_V: the total wall force (3,).
+        collision: ``[level, d_x, d_y, d_z]`` from the detector.
+        p: the parameters.
+
+    Returns:
+        The next state (any scalar type: float or AutoDiffXd as the inputs).
+    """
+    dt = p.period
+    state = np.array(state)  # a copy: the book-keeping below writes into it
+    book = state[7:]
+    pose = np.asarray(X_WT)
+    q, x = pose[:4], pose[4:7]
+    q_d, p_d = state[:4], state[4:7]
+    command = np.asarray(V_WT_commanded)
+    values = scalar_values(command)
+    w_abs2, v_abs2 = float(values[:3] @ values[:3]), float(values[3:] @ values[3:])
+    if (not (math.isfinite(w_abs2) and math.isfinite(v_abs2))
+            or v_abs2 > p.max_command ** 2 or w_abs2 > p.max_angular_command ** 2):
+        # Never integrated: a fresh zero (NaN·0 is NaN, and no derivatives).
+        command = (np.array([AutoDiffXd(0.0) for _ in range(6)]) if command.dtype == object
+                   else np.zeros(6))
+        w_abs2 = v_abs2 = 0.0
+        book[0] += 1.0
+    w, v = command[:3], command[3:]
+    if v_abs2 > p.speed_limit ** 2:
+        v = v * (p.speed_limit / _norm(v))
+    if w_abs2 > p.angular_speed_limit ** 2:
+        w = w * (p.angular_speed_limit / _norm(w))
+    v, w = p.gain * v, p.gain * w
+
+    level = _value(collision[0])
+    direction = np.asarray(collision[1:4])
+    blocked = book[3:6]
+    if level >= 1.0:
+        if book[1] == 0.0:  # onset: stop where the arm is
+            q_d, p_d = q, x
+            book[1] = 1.0
+        book[3:6] = blocked = direction
+        if level >= 2.0:
+            w = w * 0.0
+            if book[2] < p.retract_distance:
+                v = direction * p.retract_speed
+                book[2] += p.retract_speed * dt
+            else:
+                v = v * 0.0
+    else:
+        book[1] = book[2] = 0.0
+    if level < 2.0 and _value(blocked @ blocked) > 0.0:
+        # After a contact, commands into it stay blocked until the user moves away.
+        # (The whole command: removing only its component along the estimated
+        # direction would let an estimate a few degrees off creep into the contact.)
+        if _value(v @ blocked) < 0.0:
+            v, w = v * 0.0, w * 0.0
+        elif level < 1.0 and _value(v @ blocked) > 0.0:
+            book[3:6] = blocked * 0.0
+
+    f_V = np.asarray(f_V)
+    if _value(f_V @ f_V) > 0.0 and _value(f_V @ v) < 0.0:  # eq. (6)
+        n = f_V / _norm(f_V)
+        v = v - (v @ n) * n
+
+    p_d = p_d + v * dt
+    q_d = quaternion_multiply(quaternion_exp(w * dt), q_d)
+    offset = p_d - x
+    if _value(offset @ offset) > p.max_offset ** 2:
+        p_d = x + offset * (p.max_offset / _norm(offset))
+    e = quaternion_error(q_d, q)
+    if _value(e @ e) > p.max_angle_offset ** 2:
+        q_d = quaternion_multiply(quaternion_exp(e * (p.max_angle_offset / _norm(e))), q)
+    if _value(q_d[0]) < 0:
+        q_d = -q_d
+    return np.concatenate([q_d / _norm(q_d), p_d, book])
 
 
 @TemplateSystem.define("DesiredPoseIntegrator_", T_list=[float, AutoDiffXd])
@@ -100,7 +196,7 @@ def DesiredPoseIntegrator_(T):
             # One state group (Linearize needs that): [X_WT_desired (7), rejected count,
             # reflex latched (0/1), retracted distance, blocked direction (3)].
             self._index = self.DeclareDiscreteState(
-                BasicVector_[T]([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0] + [0.0] * 6))
+                model_vector=BasicVector_[T]([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0] + [0.0] * 6))
             self._desired = self.DeclareVectorOutputPort(
                 name="X_WT_desired", size=7, calc=self._calc_desired,
                 prerequisites_of_calc={self.xd_ticket()})
@@ -139,76 +235,14 @@ def DesiredPoseIntegrator_(T):
             output.SetFromVector([context.get_discrete_state(self._index).CopyToVector()[7]])
 
         def _initialize(self, context, discrete_state):
-            state = context.get_discrete_state(self._index).CopyToVector()
-            state[:7] = self._pose.Eval(context)
-            discrete_state.get_mutable_vector(self._index).SetFromVector(state)
+            discrete_state.get_mutable_vector(self._index).SetFromVector(
+                desired_pose_initial_state(self._pose.Eval(context)))
 
         def _update(self, context, discrete_state):
-            p = self._params
-            dt = p.period
-            state = context.get_discrete_state(self._index).CopyToVector()
-            book = state[7:]
-            pose = self._pose.Eval(context)
-            q, x = pose[:4], pose[4:7]
-            q_d, p_d = state[:4], state[4:7]
-            command = np.asarray(self._command.Eval(context))
-            values = np.array([_value(c) for c in command])
-            if (not np.all(np.isfinite(values)) or np.linalg.norm(values[3:]) > p.max_command
-                    or np.linalg.norm(values[:3]) > p.max_angular_command):
-                command = np.array([T(0.0)] * 6)  # never integrated: a fresh zero
-                values = np.zeros(6)
-                book[0] += 1.0
-            w, v = command[:3], command[3:]
-            if np.linalg.norm(values[3:]) > p.speed_limit:
-                v = v * (p.speed_limit / _norm(v))
-            if np.linalg.norm(values[:3]) > p.angular_speed_limit:
-                w = w * (p.angular_speed_limit / _norm(w))
-            v, w = p.gain * v, p.gain * w
-
-            collision = self._collision.Eval(context)
-            level = _value(collision[0])
-            direction = np.asarray(collision[1:4])
-            blocked = book[3:6]
-            if level >= 1.0:
-                if book[1] == 0.0:  # onset: stop where the arm is
-                    q_d, p_d = q, x
-                    book[1] = 1.0
-                book[3:6] = blocked = direction
-                if level >= 2.0:
-                    w = w * 0.0
-                    if book[2] < p.retract_distance:
-                        v = direction * p.retract_speed
-                        book[2] += p.retract_speed * dt
-                    else:
-                        v = v * 0.0
-            else:
-                book[1] = book[2] = 0.0
-            if level < 2.0 and _value(blocked @ blocked) > 0.0:
-                # After a contact, commands into it stay blocked until the user moves away.
-                # (The whole command: removing only its component along the estimated
-                # direction would let an estimate a few degrees off creep into the contact.)
-                if _value(v @ blocked) < 0.0:
-                    v, w = v * 0.0, w * 0.0
-                elif level < 1.0 and _value(v @ blocked) > 0.0:
-                    book[3:6] = blocked * 0.0
-
-            f_V = np.asarray(self._wrench.Eval(context))[3:]
-            if _value(f_V @ f_V) > 0.0 and _value(f_V @ v) < 0.0:  # eq. (6)
-                n = f_V / _norm(f_V)
-                v = v - (v @ n) * n
-
-            p_d = p_d + v * dt
-            q_d = quaternion_multiply(quaternion_exp(w * dt), q_d)
-            offset = p_d - x
-            if _value(offset @ offset) > p.max_offset ** 2:
-                p_d = x + offset * (p.max_offset / _norm(offset))
-            e = quaternion_error(q_d, q)
-            if _value(e @ e) > p.max_angle_offset ** 2:
-                q_d = quaternion_multiply(quaternion_exp(e * (p.max_angle_offset / _norm(e))), q)
-            if _value(q_d[0]) < 0:
-                q_d = -q_d
-            discrete_state.get_mutable_vector(self._index).SetFromVector(
-                np.concatenate([q_d / _norm(q_d), p_d, book]))
+            discrete_state.get_mutable_vector(self._index).SetFromVector(desired_pose_step(
+                context.get_discrete_state(self._index).CopyToVector(), self._pose.Eval(context),
+                self._command.Eval(context), self._wrench.Eval(context)[3:],
+                self._collision.Eval(context), self._params))
 
     return Impl
 

@@ -9,15 +9,20 @@ Poses travel between systems as 7-vectors ``[qw, qx, qy, qz, x, y, z]`` (Drake's
 order: unit quaternion, then position) and spatial velocities as ``[ω; v]`` (rotational first).
 """
 
+import math
+import typing
+
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.common.eigen_geometry import Quaternion_
-from pydrake.math import RigidTransform_, atan2, cos, sin, sqrt
+from pydrake.math import RigidTransform_, atan2, cos, inv, sin, sqrt
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
-__all__ = ["RobotModel", "pose_vector", "pose_from_vector", "quaternion_error",
-           "quaternion_exp", "quaternion_multiply", "rotation_vector", "rotation_error"]
+__all__ = ["RobotModel", "RobotKinematics", "pose_vector", "pose_from_vector",
+           "quaternion_error", "quaternion_exp", "quaternion_from_rotation_matrix",
+           "quaternion_multiply", "rotation_vector", "rotation_error", "scalar_value",
+           "scalar_values"]
 
 
 def pose_vector(X) -> np.ndarray:
@@ -83,8 +88,84 @@ def rotation_error(R_desired, R) -> np.ndarray:
     return rotation_vector((R_desired @ R.inverse()).ToQuaternion().wxyz())
 
 
+def quaternion_from_rotation_matrix(R) -> np.ndarray:
+    """[w, x, y, z] (w ≥ 0) of a rotation matrix given as a 3×3 array (any scalar type).
+
+    Shepperd's method, the largest of w, x, y, z first (as Drake's ``ToQuaternion``); one
+    array in, no binding call (``X.rotation().ToQuaternion().wxyz()`` is three).
+    """
+    r00, r01, r02 = R[0][0], R[0][1], R[0][2]
+    r10, r11, r12 = R[1][0], R[1][1], R[1][2]
+    r20, r21, r22 = R[2][0], R[2][1], R[2][2]
+    trace = r00 + r11 + r22
+    t, a, b, c = _value(trace), _value(r00), _value(r11), _value(r22)
+    if t >= a and t >= b and t >= c:
+        w = 0.5 * _sqrt(1.0 + trace)
+        k = 0.25 / w
+        q = [w, (r21 - r12) * k, (r02 - r20) * k, (r10 - r01) * k]
+    elif a >= b and a >= c:
+        x = 0.5 * _sqrt(1.0 + r00 - r11 - r22)
+        k = 0.25 / x
+        q = [(r21 - r12) * k, x, (r01 + r10) * k, (r02 + r20) * k]
+    elif b >= c:
+        y = 0.5 * _sqrt(1.0 - r00 + r11 - r22)
+        k = 0.25 / y
+        q = [(r02 - r20) * k, (r01 + r10) * k, y, (r12 + r21) * k]
+    else:
+        z = 0.5 * _sqrt(1.0 - r00 - r11 + r22)
+        k = 0.25 / z
+        q = [(r10 - r01) * k, (r02 + r20) * k, (r12 + r21) * k, z]
+    if _value(q[0]) < 0.0:
+        q = [-e for e in q]
+    return np.array(q)
+
+
+def _sqrt(x):
+    return math.sqrt(x) if isinstance(x, float) else sqrt(x)
+
+
 def _value(x) -> float:
     return x.value() if isinstance(x, AutoDiffXd) else float(x)
+
+
+def scalar_value(x) -> float:
+    """The float value of a float or AutoDiffXd scalar."""
+    return x.value() if isinstance(x, AutoDiffXd) else float(x)
+
+
+def scalar_values(a) -> np.ndarray:
+    """The float values of an array of floats or AutoDiffXd (a float array is returned as
+    is: no copy, no Python loop, on the float path)."""
+    a = np.asarray(a)
+    if a.dtype != object:
+        return a
+    return np.array([_value(x) for x in a.flat]).reshape(a.shape)
+
+
+class RobotKinematics(typing.NamedTuple):
+    """What the control laws need of the arm at one state, computed once (one step).
+
+    Generalized coordinates throughout (``RobotModel.Bt`` maps to actuation order). Fields a
+    caller did not ask for are None.
+    """
+    q: np.ndarray
+    v: np.ndarray
+    R_WT: np.ndarray
+    """3×3 rotation of the TCP in world."""
+    p_WT: np.ndarray
+    J_WT: np.ndarray
+    """6×nv spatial-velocity Jacobian of the TCP origin, rows [ω; v], world frame."""
+    M: typing.Optional[np.ndarray] = None
+    M_inv: typing.Optional[np.ndarray] = None
+    g: typing.Optional[np.ndarray] = None
+    """g(q): the torque gravity needs (M q̈ + C q̇ + g = τ)."""
+    Cv: typing.Optional[np.ndarray] = None
+    """C(q, q̇) q̇."""
+    Mdot_v: typing.Optional[np.ndarray] = None
+    """Ṁ(q, q̇) q̇, a central difference of M along q̇ (for the observer's Cᵀq̇ = Ṁq̇ − Cq̇)."""
+    J_elbow: typing.Optional[np.ndarray] = None
+    """3×nv translational Jacobian of the elbow frame's origin."""
+    p_elbow: typing.Optional[np.ndarray] = None
 
 
 class RobotModel:
@@ -116,13 +197,21 @@ class RobotModel:
             self.plant.get_joint(j).default_damping_vector()
             for j in self.plant.GetJointIndices() if self.plant.get_joint(j).num_velocities()])
         self.Bt = plant_float.MakeActuationMatrix().T  # a permutation: Bᵀ = B⁻¹
+        self._zero3 = np.zeros(3)
+        self._payload_mass = None
 
     def set_state(self, x) -> None:
         self.plant.SetPositionsAndVelocities(self.context, x)
 
     def set_payload_mass(self, mass) -> None:
-        if self.payload is not None:
-            self.payload.SetMass(self.context, mass)
+        """Sets the payload body's mass in the model's own (scratch) context; a float mass
+        equal to the one already set costs no binding call."""
+        if self.payload is None:
+            return
+        if isinstance(mass, float) and self._payload_mass == mass:
+            return
+        self.payload.SetMass(self.context, mass)
+        self._payload_mass = mass if isinstance(mass, float) else None
 
     def X_WT(self):
         return self.tcp.CalcPoseInWorld(self.context)
@@ -150,3 +239,48 @@ class RobotModel:
 
     def generalized_to_actuation(self, tau) -> np.ndarray:
         return self.Bt @ tau
+
+    MDOT_EPS = 1e-6
+    """Step of the central difference of M along q̇ (Ṁq̇)."""
+
+    def mass_matrix_rate_times_v(self, q, v) -> np.ndarray:
+        """Ṁ(q, q̇) q̇ ≈ (M(q + εq̇) − M(q − εq̇)) q̇ / 2ε; leaves the context at q − εq̇."""
+        eps = self.MDOT_EPS
+        plant, context = self.plant, self.context
+        plant.SetPositions(context, q + eps * v)
+        M_plus = plant.CalcMassMatrix(context)
+        plant.SetPositions(context, q - eps * v)
+        M_minus = plant.CalcMassMatrix(context)
+        return (M_plus - M_minus) @ v / (2 * eps)
+
+    def kinematics(self, x, payload_kg=None, *, dynamics: bool = False,
+                   mass_rate: bool = False, elbow: bool = False) -> RobotKinematics:
+        """The TCP's pose and Jacobian at state ``x`` = [q; q̇] and, on request, the dynamics
+        (M, M⁻¹, g, Cq̇), Ṁq̇ and the elbow's Jacobian and position, each from one binding call
+        (the fused kernel's one cache entry per step). ``payload_kg``: the mass at the TCP
+        (None: keep what the context has)."""
+        plant, context = self.plant, self.context
+        n = self.nq
+        x = np.asarray(x)
+        q, v = x[:n], x[n:]
+        plant.SetPositionsAndVelocities(context, x)
+        if payload_kg is not None:
+            self.set_payload_mass(payload_kg)
+        X = self.tcp.CalcPoseInWorld(context).GetAsMatrix34()
+        J = plant.CalcJacobianSpatialVelocity(
+            context, JacobianWrtVariable.kV, self.tcp, self._zero3, self.world, self.world)
+        M = M_inv = g = Cv = Mdot_v = J_e = p_e = None
+        if elbow and self.elbow is not None:
+            J_e = plant.CalcJacobianTranslationalVelocity(
+                context, JacobianWrtVariable.kV, self.elbow, self._zero3, self.world,
+                self.world)
+            p_e = plant.CalcPointsPositions(context, self.elbow, self._zero3,
+                                            self.world)[:, 0]
+        if dynamics or mass_rate:
+            M = plant.CalcMassMatrix(context)
+            M_inv = inv(M)
+            g = -plant.CalcGravityGeneralizedForces(context)
+            Cv = plant.CalcBiasTerm(context)
+        if mass_rate:
+            Mdot_v = self.mass_matrix_rate_times_v(q, v)
+        return RobotKinematics(q, v, X[:, :3], X[:, 3], J, M, M_inv, g, Cv, Mdot_v, J_e, p_e)

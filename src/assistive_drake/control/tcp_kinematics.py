@@ -1,13 +1,30 @@
 """The TCP's pose and spatial velocity from the arm's state."""
 
+import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import LeafSystem_
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from .robot_model import RobotModel, pose_vector
+from .robot_model import RobotModel, quaternion_from_rotation_matrix
 
-__all__ = ["TcpKinematics", "TcpKinematics_"]
+__all__ = ["TcpKinematics", "TcpKinematics_", "tcp_pose_and_velocity"]
+
+
+def tcp_pose_and_velocity(R_WT, p_WT, J_WT, v):
+    """The law of :class:`TcpKinematics` (any scalar type).
+
+    Args:
+        R_WT: 3×3 rotation of the TCP in world; p_WT: its position.
+        J_WT: 6×nv spatial-velocity Jacobian of the TCP origin (rows [ω; v], world).
+        v: the joint velocities q̇.
+
+    Returns:
+        (X_WT, V_WT): the pose ``[qw, qx, qy, qz, x, y, z]`` (qw ≥ 0) and ``J q̇ = [ω; v]``.
+    """
+    X_WT = np.concatenate([quaternion_from_rotation_matrix(R_WT), p_WT])
+    return X_WT, J_WT @ v
 
 
 @TemplateSystem.define("TcpKinematics_", T_list=[float, AutoDiffXd])
@@ -35,10 +52,18 @@ def TcpKinematics_(T):
             self._robot = RobotModel(controller_plant, T, tcp_frame)
             n = self._robot.nq
             self._state = self.DeclareVectorInputPort(name="estimated_state", size=2 * n)
-            self._pose = self.DeclareVectorOutputPort(name="X_WT", size=7,
-                                                      calc=self._calc_pose)
-            self._velocity = self.DeclareVectorOutputPort(name="V_WT", size=6,
-                                                          calc=self._calc_velocity)
+            # Both outputs from one evaluation of the law per state.
+            self._law = self.DeclareCacheEntry(
+                description="tcp_pose_and_velocity",
+                value_producer=ValueProducer(allocate=lambda: AbstractValue.Make(None),
+                                             calc=self._calc_law),
+                prerequisites_of_calc={self.input_port_ticket(self._state.get_index())})
+            self._pose = self.DeclareVectorOutputPort(
+                name="X_WT", size=7, calc=self._calc_pose,
+                prerequisites_of_calc={self._law.ticket()})
+            self._velocity = self.DeclareVectorOutputPort(
+                name="V_WT", size=6, calc=self._calc_velocity,
+                prerequisites_of_calc={self._law.ticket()})
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._plant_float, other._tcp_frame, converter=converter)
@@ -52,14 +77,15 @@ def TcpKinematics_(T):
         def get_output_port_V_WT(self):
             return self._velocity
 
+        def _calc_law(self, context, value):
+            k = self._robot.kinematics(self._state.Eval(context))
+            value.set_value(tcp_pose_and_velocity(k.R_WT, k.p_WT, k.J_WT, k.v))
+
         def _calc_pose(self, context, output):
-            self._robot.set_state(self._state.Eval(context))
-            output.SetFromVector(pose_vector(self._robot.X_WT()))
+            output.SetFromVector(self._law.Eval(context)[0])
 
         def _calc_velocity(self, context, output):
-            x = self._state.Eval(context)
-            self._robot.set_state(x)
-            output.SetFromVector(self._robot.J_WT() @ x[self._robot.nq:])
+            output.SetFromVector(self._law.Eval(context)[1])
 
     return Impl
 

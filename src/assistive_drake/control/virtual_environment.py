@@ -7,13 +7,14 @@ import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.math import sqrt
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import LeafSystem_
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from .robot_model import RobotModel
+from .robot_model import RobotModel, scalar_values
 
 __all__ = ["VirtualEnvironment", "VirtualEnvironment_", "VirtualEnvironmentParams", "Wall",
-           "walls_from_params"]
+           "WallArrays", "wall_arrays", "wall_forces", "walls_from_params"]
 
 
 @dataclasses.dataclass
@@ -95,10 +96,73 @@ def walls_from_params(p: VirtualEnvironmentParams) -> list[Wall]:
     return walls
 
 
+class WallArrays(typing.NamedTuple):
+    """The walls as arrays, for :func:`wall_forces` (one row per wall, in wall order)."""
+    normals: np.ndarray
+    """m×3 unit inward normals of the planes (unused rows of spheres: 0)."""
+    offsets: np.ndarray
+    """n·c of each plane: its signed distance is n·p − n·c."""
+    stiffness: np.ndarray
+    damping: np.ndarray
+    planes: np.ndarray
+    """Indices of the planes."""
+    spheres: tuple
+    """(index, centre (3,), radius) of each keep-out sphere."""
+
+
+def wall_arrays(walls: list[Wall]) -> WallArrays:
+    planes = [i for i, w in enumerate(walls) if w.kind != "sphere"]
+    normals = np.zeros((len(walls), 3))
+    offsets = np.zeros(len(walls))
+    for i in planes:
+        normals[i] = walls[i].normal
+        offsets[i] = np.dot(walls[i].normal, walls[i].point)
+    spheres = tuple((i, np.asarray(w.point, float), float(w.radius))
+                    for i, w in enumerate(walls) if w.kind == "sphere")
+    return WallArrays(normals[planes], offsets[planes],
+                      np.array([w.stiffness for w in walls], float),
+                      np.array([w.damping for w in walls], float),
+                      np.array(planes, dtype=int), spheres)
+
+
+def wall_forces(p_WT, J_v, v, walls: WallArrays):
+    """The law of :class:`VirtualEnvironment`, eqs. (D3, D4), any scalar type.
+
+    Args:
+        p_WT: the TCP position (world); J_v: its 3×nv translational Jacobian; v: q̇.
+        walls: :func:`wall_arrays` of the workspace.
+
+    Returns:
+        (f_V, τ_VE, active): the total wall force (3,), its joint torque J_vᵀ f_V
+        (generalized coordinates) and a 0/1 per wall that the TCP penetrates.
+    """
+    p_WT = np.asarray(p_WT)
+    xdot = J_v @ v
+    m = len(walls.stiffness)
+    distance = [None] * m
+    normal = [None] * m
+    if len(walls.planes):
+        d = walls.normals @ p_WT - walls.offsets
+        for k, i in enumerate(walls.planes):
+            distance[i], normal[i] = d[k], walls.normals[k]
+    for i, c, radius in walls.spheres:
+        offset = p_WT - c
+        dist = sqrt(offset @ offset)
+        distance[i] = dist - radius
+        normal[i] = offset / dist if _value(dist) > 1e-9 else np.array([1.0, 0.0, 0.0])
+    values = scalar_values(np.array(distance, dtype=p_WT.dtype))
+    active = (values < 0.0).astype(float)
+    f = p_WT * 0.0  # zeros of the scalar type
+    for i in np.flatnonzero(values < 0.0):
+        n = normal[i]
+        magnitude = walls.stiffness[i] * (-distance[i]) - walls.damping[i] * (xdot @ n)
+        if _value(magnitude) > 0.0:
+            f = f + magnitude * n
+    return f, J_v.T @ f, active
+
+
 def _value(x) -> float:
     return x.value() if isinstance(x, AutoDiffXd) else float(x)
-
-
 @TemplateSystem.define("VirtualEnvironment_", T_list=[float, AutoDiffXd])
 def VirtualEnvironment_(T):
 
@@ -133,14 +197,25 @@ def VirtualEnvironment_(T):
             self._plant_float, self._params = controller_plant, params
             self._robot = RobotModel(controller_plant, T, params.tcp_frame)
             self.walls = walls_from_params(params)
+            self._arrays = wall_arrays(self.walls)
             n = self._robot.nq
             self._state = self.DeclareVectorInputPort(name="estimated_state", size=2 * n)
+            # The three outputs share one evaluation of the law per state.
+            self._forces = self.DeclareCacheEntry(
+                description="wall_forces",
+                value_producer=ValueProducer(allocate=lambda: AbstractValue.Make(None),
+                                             calc=self._calc_forces),
+                prerequisites_of_calc={self.input_port_ticket(self._state.get_index())})
+            prerequisites = {self._forces.ticket()}
             self._wrench = self.DeclareVectorOutputPort(
-                name="wall_wrench", size=6, calc=self._calc_wrench)
+                name="wall_wrench", size=6, calc=self._calc_wrench,
+                prerequisites_of_calc=prerequisites)
             self._torque = self.DeclareVectorOutputPort(
-                name="wall_torque", size=n, calc=self._calc_torque)
+                name="wall_torque", size=n, calc=self._calc_torque,
+                prerequisites_of_calc=prerequisites)
             self._active = self.DeclareVectorOutputPort(
-                name="active_walls", size=len(self.walls), calc=self._calc_active)
+                name="active_walls", size=len(self.walls), calc=self._calc_active,
+                prerequisites_of_calc=prerequisites)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._plant_float, other._params, converter=converter)
@@ -157,48 +232,20 @@ def VirtualEnvironment_(T):
         def get_output_port_active_walls(self):
             return self._active
 
-        def _forces(self, context):
-            """(f_V, J_v, per-wall active flags), once per distinct state (three outputs
-            share it; the law is stateless)."""
-            if T != float:
-                return self._compute(context)
-            key = self._state.Eval(context).tobytes()
-            memo = getattr(self, "_memo", None)
-            if memo is None or memo[0] != key:
-                self._memo = memo = (key, self._compute(context))
-            return memo[1]
-
-        def _compute(self, context):
-            robot = self._robot
-            x = self._state.Eval(context)
-            robot.set_state(x)
-            p = robot.X_WT().translation()
-            Jv = robot.Jv_point(robot.tcp)
-            xdot = Jv @ x[robot.nq:]
-            f = x[:3] * 0.0  # zeros of the system's scalar type
-            active = []
-            for wall in self.walls:
-                d, n = wall.signed_distance_and_normal(p)
-                if _value(d) < 0.0:
-                    magnitude = wall.stiffness * (-d) - wall.damping * (xdot @ n)
-                    if _value(magnitude) > 0.0:
-                        f = f + magnitude * n
-                    active.append(1.0)
-                else:
-                    active.append(0.0)
-            return f, Jv, active
+        def _calc_forces(self, context, value):
+            k = self._robot.kinematics(self._state.Eval(context))
+            f, tau, active = wall_forces(k.p_WT, k.J_WT[3:], k.v, self._arrays)
+            value.set_value((f, self._robot.generalized_to_actuation(tau), active))
 
         def _calc_wrench(self, context, output):
-            f, _, _ = self._forces(context)
+            f = self._forces.Eval(context)[0]
             output.SetFromVector(np.concatenate([f * 0.0, f]))
 
         def _calc_torque(self, context, output):
-            f, Jv, _ = self._forces(context)
-            output.SetFromVector(self._robot.generalized_to_actuation(Jv.T @ f))
+            output.SetFromVector(self._forces.Eval(context)[1])
 
         def _calc_active(self, context, output):
-            _, _, active = self._forces(context)
-            output.SetFromVector(active)
+            output.SetFromVector(self._forces.Eval(context)[2])
 
     return Impl
 

@@ -1,0 +1,389 @@
+"""The soft-robotics control kernel as one system: the 1 kHz hot path (DLR paper §3.1).
+
+The same laws as the six modular systems (:class:`TcpKinematics`, :class:`VirtualEnvironment`,
+:class:`DesiredPoseIntegrator`, :class:`CartesianImpedanceController`,
+:class:`MomentumObserver`, :class:`CollisionDetector`), called from one LeafSystem: the arm's
+kinematics and dynamics are computed once per step, each law is evaluated once per step, and
+the ~40 Drake binding calls and Python callbacks of six systems wired by a diagram shrink to a
+handful. The modular systems stay for tests and per-law ``Linearize``.
+"""
+
+import dataclasses
+
+import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import (BasicVector_, LeafSystem_, NumericParameterIndex,
+                                       ValueProducer)
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from .cartesian_impedance_controller import (CartesianImpedanceParams, impedance_stiffness,
+                                             impedance_torque, limit_torque)
+from .collision_detector import CONTACT, CollisionDetectorParams, detector_step
+from .desired_pose_integrator import (STATE_SIZE as INTEGRATOR_STATE_SIZE,
+                                      DesiredPoseIntegratorParams, desired_pose_initial_state,
+                                      desired_pose_step)
+from .momentum_observer import MomentumObserverParams, observer_initial_state, observer_step
+from .robot_model import RobotModel
+from .tcp_kinematics import tcp_pose_and_velocity
+from .virtual_environment import (VirtualEnvironmentParams, wall_arrays, wall_forces,
+                                  walls_from_params)
+
+__all__ = ["ArmControlKernel", "ArmControlKernel_", "ArmControlKernelParams"]
+
+
+@dataclasses.dataclass
+class ArmControlKernelParams:
+    """Parameters of the soft-robotics control kernel, one section per law."""
+    impedance: CartesianImpedanceParams = dataclasses.field(
+        default_factory=CartesianImpedanceParams)
+    walls: VirtualEnvironmentParams = dataclasses.field(default_factory=VirtualEnvironmentParams)
+    integrator: DesiredPoseIntegratorParams = dataclasses.field(
+        default_factory=DesiredPoseIntegratorParams)
+    observer: MomentumObserverParams = dataclasses.field(default_factory=MomentumObserverParams)
+    detector: CollisionDetectorParams = dataclasses.field(
+        default_factory=CollisionDetectorParams)
+
+    def check(self, where: str, key: str) -> None:
+        for name in ("impedance", "walls", "integrator", "observer", "detector"):
+            getattr(self, name).check(where, f"{key}.{name}")
+
+
+def _value(x) -> float:
+    return x.value() if isinstance(x, AutoDiffXd) else float(x)
+
+
+@TemplateSystem.define("ArmControlKernel_", T_list=[float, AutoDiffXd])
+def ArmControlKernel_(T):
+
+    class Impl(LeafSystem_[T]):
+        """The arm's control kernel in one system: TCP kinematics, virtual walls, desired
+        pose from the commanded velocity with wall shaping and reflexes, Cartesian impedance,
+        momentum observer and collision detector.
+
+        .. pydrake_system::
+
+            name: ArmControlKernel
+            input_ports:
+            - estimated_state
+            - V_WT_commanded
+            - applied_actuation
+            - payload_kg (optional)
+            output_ports:
+            - actuation
+            - X_WT
+            - V_WT
+            - X_WT_desired
+            - wall_wrench
+            - wall_torque
+            - active_walls
+            - external_torque
+            - collision
+            - contact
+            - rejected_inputs
+            - torque_limited
+
+        Vogel et al., "An assistive decision-and-control architecture for force-sensitive
+        hand–arm systems driven by human–machine interfaces", IJRR 2015 (DESIGN §5.1), with
+        x the TCP pose, x_d the desired pose, x̃ their error ([rotation vector; p_d − p]),
+        J the TCP Jacobian and V = J q̇ (all world frame, [ω; v])::
+
+            τ_imp = Jᵀ (K x̃ − D V) + g(q) + N J_eᵀ f_e,   D_ii = 2ζ sqrt(K_ii Λ_ii)   (D2)
+            f_Vi  = max(0, K_Vi δ_i − D_Vi ẋ·n_i) n_i,    τ_VE = J_vᵀ Σ f_Vi       (D3, D4)
+            u     = clip(τ_imp + τ_VE, −τ_max, τ_max)                             (actuation)
+            x_d  ← x_d + k·(ẋ_cmd − shaping at the walls) dt, reflexes           (D5, D6)
+            s_k   = s_{k−1} + h (τ_applied − B q̇ + Cᵀq̇ − g + r_{k−1}),  r_k = K_O (M q̇ − s_k)
+            level = contact / collision from max_i |r_i| / τ_thr,i with hysteresis
+
+        (each law in full in the docstring of its modular system and its law function:
+        :func:`tcp_pose_and_velocity`, :func:`wall_forces`, :func:`desired_pose_step`,
+        :func:`impedance_torque`, :func:`observer_step`, :func:`detector_step`). The
+        observer after Haddadin, Albu-Schäffer, De Luca and Hirzinger (IROS 2008).
+
+        Per step the kinematics and dynamics of the controller plant (X_WT, J, M, M⁻¹, g,
+        Cq̇, Ṁq̇, the elbow's Jacobian and position) and the stateless wall law are one
+        cache entry whose only prerequisites are ``estimated_state`` and the payload; the
+        impedance torque is a second cache entry (that and the desired pose), read by
+        ``actuation`` and ``torque_limited``: evaluated once per step. The state is one
+        discrete vector with one period (``Linearize`` needs that)::
+
+            [integrator (13) | observer: s (n), r (n), started | detector: level, d (3)]
+
+        and one periodic update computes every next state from the current ones, as the
+        modular systems do when wired together (each reads the others' current outputs):
+        the integrator the current ``collision``, the detector the current
+        ``external_torque``. ``X_WT``, ``V_WT``, ``wall_*`` and ``actuation`` are direct
+        feedthrough of ``estimated_state`` (sampled once per 1 ms plant step); the other
+        outputs are state.
+
+        ``applied_actuation`` is the torque the joints received over the period that just
+        ended: connect the plant's ``get_net_actuation_output_port(arm)``, not this system's
+        ``actuation`` (see :class:`MomentumObserver`). ``payload_kg`` is the mass held at the
+        TCP (the grasped bottle); while it is not connected the numeric parameter
+        ``payload_kg`` (default ``params.impedance.payload_kg``) is used. The impedance's
+        gravity compensation and the observer's model both include it, so a held bottle
+        does not read as an external torque.
+
+        Args:
+            controller_plant: finalized float plant of the arm with the hand welded
+                (``make_robot_plant(station, hand_joints=False, payload_frame="tcp")``).
+            params: any object with ``impedance``, ``walls``, ``integrator``, ``observer``
+                and ``detector`` sections (:class:`ArmControlKernelParams`).
+            q_nominal: joint positions whose elbow position is the null-space target.
+        """
+
+        def _construct(self, controller_plant: MultibodyPlant, params=None, q_nominal=None,
+                       converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            params = params if params is not None else ArmControlKernelParams()
+            self._plant_float, self._params = controller_plant, params
+            imp, obs, det, integ = (params.impedance, params.observer, params.detector,
+                                    params.integrator)
+            for name, frame in (("walls", params.walls.tcp_frame),
+                                ("detector", det.tcp_frame)):
+                if frame != imp.tcp_frame:
+                    raise ValueError(f"ArmControlKernel: {name}.tcp_frame {frame!r} differs "
+                                     f"from impedance.tcp_frame {imp.tcp_frame!r}")
+            if not integ.period == obs.period == det.period:
+                raise ValueError(f"ArmControlKernel: one period for the whole kernel, got "
+                                 f"integrator {integ.period}, observer {obs.period}, "
+                                 f"detector {det.period}")
+            if imp.payload_kg != obs.payload_kg:
+                raise ValueError(f"ArmControlKernel: one payload for impedance and observer, "
+                                 f"got {imp.payload_kg} and {obs.payload_kg} kg")
+            self._robot = robot = RobotModel(controller_plant, T, imp.tcp_frame,
+                                             imp.elbow_frame)
+            n = robot.nq
+            self._n = n
+            if len(det.contact_threshold) != n:
+                raise ValueError(f"ArmControlKernel: detector.contact_threshold needs {n} "
+                                 f"values, got {len(det.contact_threshold)}")
+            q_nominal = np.zeros(n) if q_nominal is None else np.asarray(q_nominal, float)
+            if q_nominal.shape != (n,) or not np.all(np.isfinite(q_nominal)):
+                raise ValueError(f"ArmControlKernel: q_nominal must be {n} finite joint "
+                                 f"positions")
+            self._q_nominal = q_nominal
+            self._elbow_on = imp.elbow_stiffness > 0 or imp.elbow_damping > 0
+            nominal = RobotModel(controller_plant, float, imp.tcp_frame, imp.elbow_frame)
+            self._p_elbow_nominal = nominal.kinematics(np.r_[q_nominal, np.zeros(n)],
+                                                       elbow=True).p_elbow
+            self._K = impedance_stiffness(imp)
+            self._threshold = np.asarray(det.contact_threshold, dtype=float)
+            self.walls = walls_from_params(params.walls)
+            self._walls = wall_arrays(self.walls)
+            m = len(self.walls)
+            self._Bt = robot.Bt
+            self._B = robot.Bt.T.copy()
+            self.integrator_slice = slice(0, INTEGRATOR_STATE_SIZE)
+            self.observer_slice = slice(INTEGRATOR_STATE_SIZE, INTEGRATOR_STATE_SIZE + 2 * n + 1)
+            self.detector_slice = slice(self.observer_slice.stop, self.observer_slice.stop + 4)
+            self._r = slice(INTEGRATOR_STATE_SIZE + n, INTEGRATOR_STATE_SIZE + 2 * n)
+            self._level = self.detector_slice.start
+
+            self._state = self.DeclareVectorInputPort(name="estimated_state", size=2 * n)
+            self._command = self.DeclareVectorInputPort(name="V_WT_commanded", size=6)
+            self._applied = self.DeclareVectorInputPort(name="applied_actuation", size=n)
+            self._payload = self.DeclareVectorInputPort(name="payload_kg", size=1)
+            self._payload_index = self.DeclareNumericParameter(
+                model_vector=BasicVector_[T]([imp.payload_kg]))
+            model = np.concatenate([desired_pose_initial_state([1.0] + [0.0] * 6),
+                                    np.zeros(2 * n + 1), np.zeros(4)])
+            self._index = self.DeclareDiscreteState(model_vector=BasicVector_[T](model))
+
+            self._kinematics = self.DeclareCacheEntry(
+                description="kinematics, dynamics and walls",
+                value_producer=ValueProducer(allocate=lambda: AbstractValue.Make(None),
+                                             calc=self._calc_kinematics),
+                prerequisites_of_calc={
+                    self.input_port_ticket(self._state.get_index()),
+                    self.input_port_ticket(self._payload.get_index()),
+                    self.numeric_parameter_ticket(NumericParameterIndex(self._payload_index))})
+            self._impedance = self.DeclareCacheEntry(
+                description="impedance torque",
+                value_producer=ValueProducer(allocate=lambda: AbstractValue.Make(None),
+                                             calc=self._calc_impedance),
+                prerequisites_of_calc={self._kinematics.ticket(),
+                                       self.discrete_state_ticket(self._index)})
+
+            kinematics, impedance = {self._kinematics.ticket()}, {self._impedance.ticket()}
+            state = {self.xd_ticket()}
+            self._outputs = {}
+            for name, size, calc, prerequisites in (
+                    ("actuation", n, self._calc_actuation, impedance),
+                    ("X_WT", 7, self._calc_X_WT, kinematics),
+                    ("V_WT", 6, self._calc_V_WT, kinematics),
+                    ("X_WT_desired", 7, self._calc_X_WT_desired, state),
+                    ("wall_wrench", 6, self._calc_wall_wrench, kinematics),
+                    ("wall_torque", n, self._calc_wall_torque, kinematics),
+                    ("active_walls", m, self._calc_active_walls, kinematics),
+                    ("external_torque", n, self._calc_external_torque, state),
+                    ("collision", 4, self._calc_collision, state),
+                    ("contact", 1, self._calc_contact, state),
+                    ("rejected_inputs", 1, self._calc_rejected_inputs, state),
+                    ("torque_limited", 1, self._calc_torque_limited, impedance)):
+                self._outputs[name] = self.DeclareVectorOutputPort(
+                    name=name, size=size, calc=calc, prerequisites_of_calc=prerequisites)
+            self.DeclareInitializationDiscreteUpdateEvent(update=self._initialize)
+            self.DeclarePeriodicDiscreteUpdateEvent(
+                period_sec=integ.period, offset_sec=0.0, update=self._update)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._plant_float, other._params, other._q_nominal,
+                            converter=converter)
+
+        # Ports.
+
+        def get_input_port_estimated_state(self):
+            return self._state
+
+        def get_input_port_V_WT_commanded(self):
+            return self._command
+
+        def get_input_port_applied_actuation(self):
+            return self._applied
+
+        def get_input_port_payload_kg(self):
+            return self._payload
+
+        def get_output_port_actuation(self):
+            return self._outputs["actuation"]
+
+        def get_output_port_X_WT(self):
+            return self._outputs["X_WT"]
+
+        def get_output_port_V_WT(self):
+            return self._outputs["V_WT"]
+
+        def get_output_port_X_WT_desired(self):
+            return self._outputs["X_WT_desired"]
+
+        def get_output_port_wall_wrench(self):
+            return self._outputs["wall_wrench"]
+
+        def get_output_port_wall_torque(self):
+            return self._outputs["wall_torque"]
+
+        def get_output_port_active_walls(self):
+            return self._outputs["active_walls"]
+
+        def get_output_port_external_torque(self):
+            return self._outputs["external_torque"]
+
+        def get_output_port_collision(self):
+            return self._outputs["collision"]
+
+        def get_output_port_contact(self):
+            return self._outputs["contact"]
+
+        def get_output_port_rejected_inputs(self):
+            return self._outputs["rejected_inputs"]
+
+        def get_output_port_torque_limited(self):
+            return self._outputs["torque_limited"]
+
+        def set_payload_mass(self, context, mass: float) -> None:
+            """Sets the mass held at the TCP while ``payload_kg`` is not connected."""
+            context.get_mutable_numeric_parameter(self._payload_index).SetAtIndex(0, mass)
+
+        # Cache entries.
+
+        def _payload_mass(self, context):
+            if self._payload.HasValue(context):
+                return self._payload.Eval(context)[0]
+            return context.get_numeric_parameter(self._payload_index).GetAtIndex(0)
+
+        def _calc_kinematics(self, context, value):
+            """(kinematics, X_WT, V_WT, f_V, τ_VE (generalized), active walls)."""
+            k = self._robot.kinematics(self._state.Eval(context), self._payload_mass(context),
+                                       dynamics=True, mass_rate=True, elbow=self._elbow_on)
+            X_WT, V_WT = tcp_pose_and_velocity(k.R_WT, k.p_WT, k.J_WT, k.v)
+            f_V, tau_VE, active = wall_forces(k.p_WT, k.J_WT[3:], k.v, self._walls)
+            value.set_value((k, X_WT, V_WT, f_V, tau_VE, active))
+
+        def _calc_impedance(self, context, value):
+            """(u, torque limited) from the current state's kinematics and x_d."""
+            k, X_WT, _, _, tau_VE, _ = self._kinematics.Eval(context)
+            p = self._params.impedance
+            elbow = ((k.J_elbow, k.p_elbow, self._p_elbow_nominal, p.elbow_stiffness,
+                      p.elbow_damping) if self._elbow_on else None)
+            X_WT_desired = context.get_discrete_state_vector().value()[:7] if T == float \
+                else context.get_discrete_state_vector().CopyToVector()[:7]
+            tau = impedance_torque(X_WT, X_WT_desired, k.v, k.J_WT, k.M_inv, k.g, tau_VE,
+                                   self._K, p.damping_ratio, elbow)
+            value.set_value(limit_torque(self._Bt @ tau, self._robot.effort_limits))
+
+        # Outputs.
+
+        def _calc_actuation(self, context, output):
+            output.SetFromVector(self._impedance.Eval(context)[0])
+
+        def _calc_torque_limited(self, context, output):
+            output.SetAtIndex(0, 1.0 if self._impedance.Eval(context)[1] else 0.0)
+
+        def _calc_X_WT(self, context, output):
+            output.SetFromVector(self._kinematics.Eval(context)[1])
+
+        def _calc_V_WT(self, context, output):
+            output.SetFromVector(self._kinematics.Eval(context)[2])
+
+        def _calc_wall_wrench(self, context, output):
+            f = self._kinematics.Eval(context)[3]
+            output.SetFromVector(np.concatenate([f * 0.0, f]))
+
+        def _calc_wall_torque(self, context, output):
+            output.SetFromVector(self._Bt @ self._kinematics.Eval(context)[4])
+
+        def _calc_active_walls(self, context, output):
+            output.SetFromVector(self._kinematics.Eval(context)[5])
+
+        def _xd(self, context):
+            return context.get_discrete_state_vector().CopyToVector()
+
+        def _calc_X_WT_desired(self, context, output):
+            output.SetFromVector(self._xd(context)[:7])
+
+        def _calc_rejected_inputs(self, context, output):
+            output.SetFromVector(self._xd(context)[7:8])
+
+        def _calc_external_torque(self, context, output):
+            output.SetFromVector(self._xd(context)[self._r])
+
+        def _calc_collision(self, context, output):
+            output.SetFromVector(self._xd(context)[self.detector_slice])
+
+        def _calc_contact(self, context, output):
+            level = _value(self._xd(context)[self._level])
+            output.SetAtIndex(0, 1.0 if level >= CONTACT else 0.0)
+
+        # Events.
+
+        def _initialize(self, context, discrete_state):
+            """x_d ← X_WT; the observer restarts (s = M q̇, r = 0, not started)."""
+            k, X_WT = self._kinematics.Eval(context)[:2]
+            xd = self._xd(context)
+            discrete_state.get_mutable_vector(self._index).SetFromVector(np.concatenate([
+                desired_pose_initial_state(X_WT), observer_initial_state(k.M, k.v),
+                xd[self.detector_slice]]))
+
+        def _update(self, context, discrete_state):
+            p = self._params
+            k, X_WT, _, f_V, _, _ = self._kinematics.Eval(context)
+            xd = self._xd(context)
+            collision = xd[self.detector_slice]
+            integrator = desired_pose_step(xd[self.integrator_slice], X_WT,
+                                           self._command.Eval(context), f_V, collision,
+                                           p.integrator)
+            observer = observer_step(xd[self.observer_slice], k.M, k.v,
+                                     self._B @ self._applied.Eval(context),
+                                     self._robot.joint_damping, k.Mdot_v, k.Cv, k.g,
+                                     p.observer.gain, p.observer.period)
+            detector = detector_step(collision, xd[self._r], k.J_WT, self._threshold,
+                                     p.detector.collision_factor, p.detector.release_ratio)
+            discrete_state.get_mutable_vector(self._index).SetFromVector(
+                np.concatenate([integrator, observer, detector]))
+
+    return Impl
+
+
+ArmControlKernel = ArmControlKernel_[None]
