@@ -129,8 +129,9 @@ def make_station(scenario: Scenario, *,
     (:func:`~assistive_drake.drivers.apply_drivers`). Exported: each driver's ports as
     ``<role>.<port>``; ``state``, ``body_poses``, ``body_spatial_velocities``,
     ``contact_results``, ``query_object``; ``<instance>.state`` and
-    ``<instance>.generalized_contact_forces`` of every model instance that moves; the
-    actuation input ``<instance>.actuation`` of every actuated instance no driver drives and
+    ``<instance>.generalized_contact_forces`` of every model instance that moves;
+    ``<instance>.net_actuation`` (the torque the plant applied) of every actuated instance,
+    and the actuation input ``<instance>.actuation`` of those no driver drives; and
     ``applied_spatial_force`` (unconnected: zero).
 
     Args:
@@ -170,7 +171,7 @@ def make_station(scenario: Scenario, *,
         arm=roles.get("arm"), hand=roles.get("hand"),
         bottle=_instance(plant, scenario.bottle.model_instance, scenario,
                          "bottle.model_instance", False), roles=roles)
-    if drivers.hand is not None and station.arm is None:
+    if drivers.hand is not None and drivers.hand.hold is not None and station.arm is None:
         raise ScenarioError(f"{scenario.source}: drivers.hand: a hand driver needs the arm it "
                             f"is mounted on (drivers.arm)")
     station.drivers = apply_drivers(builder, station)
@@ -217,8 +218,11 @@ def _export_plant(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph) -
         builder.ExportOutput(plant.get_generalized_contact_forces_output_port(instance),
                              f"{name}.generalized_contact_forces")
         actuation = plant.get_actuation_input_port(instance)
-        if plant.num_actuated_dofs(instance) and not builder.IsConnectedOrExported(actuation):
-            builder.ExportInput(actuation, f"{name}.actuation")
+        if plant.num_actuated_dofs(instance):
+            builder.ExportOutput(plant.get_net_actuation_output_port(instance),
+                                 f"{name}.net_actuation")
+            if not builder.IsConnectedOrExported(actuation):
+                builder.ExportInput(actuation, f"{name}.actuation")
     if not builder.IsConnectedOrExported(plant.get_applied_spatial_force_input_port()):
         builder.ExportInput(plant.get_applied_spatial_force_input_port(),
                             "applied_spatial_force")
