@@ -151,33 +151,60 @@ def test_non_finite_torques_are_never_valid(check, plan, values):
         assert check.classify(f, plan.f_desired)[0] != GraspState.VALID
 
 
-def test_filter_and_estimate_rate(kin, plan):
-    """The torque filter runs every 1 ms, the estimate every 5 ms: one update of a fresh
-    context moves the filter by β, and only a step on the 5 ms grid changes the outputs."""
-    check = FrictionConeGraspCheck(kin, PARAMS)
-    ctx = check.CreateDefaultContext()
-    x = np.r_[plan.q_rest, np.zeros(15)]
+def _planned_torques(kin, plan):
     torque = np.zeros(15)
     for finger in FINGERS:  # the torques of the planned grasp
-        iq = kin.finger_v[finger]
         J = kin.tip_jacobians(plan.q_rest)[finger]
-        torque[iq] = J.T @ plan.f_desired[FINGERS.index(finger)]
-    check.get_input_port_estimated_state().FixValue(ctx, x)
+        torque[kin.finger_v[finger]] = J.T @ plan.f_desired[FINGERS.index(finger)]
+    return torque
+
+
+def _fixed(check, kin, plan, torque):
+    ctx = check.CreateDefaultContext()
+    check.get_input_port_estimated_state().FixValue(ctx, np.r_[plan.q_rest, np.zeros(15)])
     check.get_input_port_measured_torque().FixValue(ctx, torque)
     check.get_input_port_desired_force().FixValue(ctx, plan.f_desired.ravel())
+    return ctx
+
+
+def test_filter_at_1_khz_estimate_at_200_hz(kin, plan):
+    """Two declared rates: the torque filter every 1 ms, the estimate every 5 ms with the
+    filter's value of its own instant (events at 0, 1, …, 5 ms: six filter steps)."""
+    check = FrictionConeGraspCheck(kin, PARAMS)
+    torque = _planned_torques(kin, plan)
+    ctx = _fixed(check, kin, plan, torque)
     beta = 1 - np.exp(-PARAMS.period / PARAMS.filter_time_constant)
-    ctx.SetTime(0.003)  # off the estimate grid
-    update = check.EvalUniquePeriodicDiscreteUpdate(ctx)
-    np.testing.assert_allclose(update.get_vector(0).value(), beta * torque, atol=1e-15)
-    assert update.get_vector(1).value()[0] == 0.0  # unchanged
     sim = Simulator(check, ctx)
-    ctx.SetTime(0.0)
-    ctx.get_mutable_discrete_state(0).SetFromVector(np.zeros(15))
+    sim.AdvanceTo(0.0045)  # five filter steps (0..4 ms), one estimate (at 0, from β τ)
+    np.testing.assert_allclose(ctx.get_discrete_state(0).value(),
+                               (1 - (1 - beta) ** 5) * torque, rtol=1e-12)
+    np.testing.assert_allclose(check.get_output_port_contact_force().Eval(ctx),
+                               check.estimate_forces(plan.q_rest, beta * torque).ravel(),
+                               rtol=1e-12, atol=1e-15)
+    sim.AdvanceTo(0.0055)  # the estimate at 5 ms sees the sixth filter step
+    np.testing.assert_allclose(
+        check.get_output_port_contact_force().Eval(ctx),
+        check.estimate_forces(plan.q_rest, (1 - (1 - beta) ** 6) * torque).ravel(),
+        rtol=1e-12, atol=1e-15)
     sim.AdvanceTo(0.1)  # ten filter time constants
-    state = check.get_output_port_grasp_state().Eval(ctx)[0]
-    assert GraspState(int(state)) == GraspState.VALID
+    assert GraspState(int(check.get_output_port_grasp_state().Eval(ctx)[0])) == \
+        GraspState.VALID
     np.testing.assert_allclose(check.get_output_port_contact_force().Eval(ctx),
                                plan.f_desired.ravel(), rtol=0.02, atol=0.05)
+
+
+def test_filtered_input_has_only_the_200_hz_event(kin, plan):
+    check = FrictionConeGraspCheck(kin, PARAMS, filtered_input=True)
+    torque = _planned_torques(kin, plan)
+    ctx = _fixed(check, kin, plan, torque)
+    assert check.GetUniquePeriodicDiscreteUpdateAttribute().period_sec() == \
+        PARAMS.estimate_period
+    sim = Simulator(check, ctx)
+    sim.AdvanceTo(0.001)
+    np.testing.assert_allclose(check.get_output_port_contact_force().Eval(ctx),
+                               check.estimate_forces(plan.q_rest, torque).ravel(), rtol=1e-12)
+    assert GraspState(int(check.get_output_port_grasp_state().Eval(ctx)[0])) == \
+        GraspState.VALID
 
 
 def test_closed_loop_fingertips_on_the_near_side_push_out():

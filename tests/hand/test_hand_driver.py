@@ -10,7 +10,7 @@ from assistive_drake.station import make_parser
 
 from test_hand_rig import hand_rig, read, settle
 
-H = 0.001
+H = HandDriverParams().period  # 200 Hz
 
 
 @pytest.fixture(scope="module")

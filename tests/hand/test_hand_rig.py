@@ -1,5 +1,5 @@
 """The hand rig of the hand tests: hand5 on a fixed mount, a fixed 7.2 cm bottle, and the
-grasp scenario's hand controller (driver, cascade, drive, torque sensor, grasp check)."""
+station's hand cascade driver (driver, cascade, drive, torque sensor, grasp check)."""
 
 import numpy as np
 import pytest
@@ -10,9 +10,10 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
+from assistive_drake.drivers import Drivers, HandDriver
+from assistive_drake.drivers.hand import HandCascadeParams
 from assistive_drake.hand import FINGERS, GraspState, HandMode
 from assistive_drake.scenario import BottleConfig, Scenario
-from assistive_drake.scenarios.grasp import GraspSystems, add_hand_controller
 from assistive_drake.station import add_station
 
 _DIRECTIVES = """
@@ -47,32 +48,37 @@ _BOTTLE = """
 """
 
 
-def hand_scenario(bottle_offset=None, contact_model="point") -> Scenario:
-    """hand5 on a fixed mount; with ``bottle_offset`` (x, y, z of the bottle's centre from
-    the tcp, palm frame) a bottle welded there, its axis along the stacking direction."""
+def hand_scenario(bottle_offset=None, contact_model="point", cascade=None,
+                  seed=0) -> Scenario:
+    """hand5 on a fixed mount, driven by the hand cascade (``cascade``: its
+    HandCascadeParams); with ``bottle_offset`` (x, y, z of the bottle's centre from the tcp,
+    palm frame) a bottle welded there, its axis along the stacking direction."""
     text = _DIRECTIVES
     if bottle_offset is not None:
         x, y, z = bottle_offset
         text += _BOTTLE.format(x=x - 0.10, y=y, z=z)  # bottle origin: bottom centre
     directives = yaml_load_typed(schema=ModelDirectives, data=text).directives
-    return Scenario(name="hand_rig", directives=directives,
-                    plant_config=MultibodyPlantConfig(
-                        time_step=0.001, discrete_contact_approximation="sap",
-                        contact_model=contact_model),
-                    arm_model="", hand_model="hand5",
-                    bottle=BottleConfig(model_instance="bottle" if bottle_offset is not None
-                                        else "no_bottle"))
+    scenario = Scenario(name="hand_rig", directives=directives,
+                        plant_config=MultibodyPlantConfig(
+                            time_step=0.001, discrete_contact_approximation="sap",
+                            contact_model=contact_model),
+                        drivers=Drivers(hand=HandDriver(
+                            model_instance="hand5",
+                            cascade=cascade or HandCascadeParams())),
+                        bottle=BottleConfig(model_instance="bottle" if bottle_offset is not None
+                                            else "no_bottle"))
+    scenario.simulation.seed = seed
+    return scenario
 
 
-def hand_rig(bottle_offset=None, command=(HandMode.GRASP, 2.0), systems=None, seed=0):
-    """(diagram, station, hand systems) with a constant hand command."""
+def hand_rig(bottle_offset=None, command=(HandMode.GRASP, 2.0), cascade=None, seed=0):
+    """(diagram, station, hand systems by name) with a constant hand command."""
     builder = DiagramBuilder()
-    station = add_station(builder, hand_scenario(bottle_offset))
-    hand = add_hand_controller(builder, station, systems or GraspSystems(), seed)
+    station = add_station(builder, hand_scenario(bottle_offset, cascade=cascade, seed=seed))
     source = builder.AddNamedSystem("hand_command",
                                     ConstantVectorSource([float(command[0]), command[1]]))
-    builder.Connect(source.get_output_port(), hand["hand_driver"].get_input_port_hand_command())
-    return builder.Build(), station, hand
+    builder.Connect(source.get_output_port(), station.input("hand.command"))
+    return builder.Build(), station, station.drivers["hand"].systems
 
 
 def settle(diagram, duration=0.6):
@@ -85,11 +91,10 @@ def read(diagram, station, hand, context):
     """(hand q, measured torque, grasp state, f_ext (5 × 3))."""
     plant = station.plant
     q = plant.GetPositions(plant.GetMyContextFromRoot(context), station.hand)
-    sensor, check = hand["finger_torque_sensor"], hand["grasp_check"]
-    tau = sensor.get_output_port_measured_torque().Eval(sensor.GetMyContextFromRoot(context))
-    cc = check.GetMyContextFromRoot(context)
-    state = GraspState(int(round(check.get_output_port_grasp_state().Eval(cc)[0])))
-    f = check.get_output_port_contact_force().Eval(cc).reshape(len(FINGERS), 3)
+    sc = station.diagram.GetMyContextFromRoot(context)
+    tau = station.output("hand.measured_torque").Eval(sc)
+    state = GraspState(int(round(station.output("hand.grasp_state").Eval(sc)[0])))
+    f = station.output("hand.contact_force").Eval(sc).reshape(len(FINGERS), 3)
     return q, tau, state, f
 
 
@@ -124,5 +129,5 @@ def test_a_bottle_glued_at_the_tcp_is_held_but_rests_off_the_plan():
     angles stay below 5°: tests/scenarios/test_grasp_scenario.py.)"""
     diagram, station, hand = hand_rig((0.0, 0.0, 0.0))
     q, _, state, f = read(diagram, station, hand, settle(diagram))
-    assert np.all(np.linalg.norm(f, axis=1) > GraspSystems().check.contact_force)
+    assert np.all(np.linalg.norm(f, axis=1) > HandCascadeParams().check.contact_force)
     assert state not in (GraspState.NO_CONTACT, GraspState.PUSHED_OUT)

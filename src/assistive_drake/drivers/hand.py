@@ -19,7 +19,7 @@ import typing
 
 import numpy as np
 from pydrake.multibody.parsing import FlattenModelDirectives, ModelDirectives
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, InputPort, OutputPort
 from pydrake.systems.primitives import (Demultiplexer, LinearSystem, MatrixGain, Multiplexer,
                                         Saturation)
 
@@ -37,7 +37,8 @@ from ..validation import ScenarioError, check_number
 from .arm import check_explicit_gains
 from .common import DriverPorts, one_kind
 
-__all__ = ["HandCascadeParams", "HandDriver", "HandHoldParams", "add_hand_driver"]
+__all__ = ["FingerLoop", "HandCascadeParams", "HandDriver", "HandHoldParams", "LOOPS",
+           "add_finger_loop", "add_hand_driver"]
 
 
 @dataclasses.dataclass
@@ -140,14 +141,16 @@ def _add_cascade(builder, station, params: HandCascadeParams) -> DriverPorts:
     _check_hand_actuation(station)
     kp, _ = params.cascade.per_joint(kinematics.joint_names)
     driver = builder.AddNamedSystem("hand_driver", GraspPlanner(kinematics, kp, params.driver))
-    add_loop = _add_linear_loop if params.loop == "linear" else _add_python_loop
-    loop = add_loop(builder, station, kinematics, params)
+    hand_state = plant.get_state_output_port(station.hand)
+    loop = add_finger_loop(builder, params, kinematics.joint_names, kinematics.effort,
+                           scenario.simulation.seed, hand_state,
+                           plant.get_generalized_contact_forces_output_port(station.hand))
+    builder.Connect(loop.actuation, plant.get_actuation_input_port(station.hand))
     check = builder.AddNamedSystem("grasp_check", FrictionConeGraspCheck(
         kinematics, params.check, filtered_input=params.loop == "linear"))
-    hand_state = plant.get_state_output_port(station.hand)
-    builder.Connect(driver.get_output_port_desired_position(), loop["desired_position"])
+    builder.Connect(driver.get_output_port_desired_position(), loop.desired_position)
     builder.Connect(hand_state, check.get_input_port_estimated_state())
-    builder.Connect(loop["check_torque"], check.get_input_port_measured_torque())
+    builder.Connect(loop.check_torque, check.get_input_port_measured_torque())
     builder.Connect(driver.get_output_port_desired_force(),
                     check.get_input_port_desired_force())
     return DriverPorts(
@@ -157,54 +160,76 @@ def _add_cascade(builder, station, params: HandCascadeParams) -> DriverPorts:
                  "force_angle": check.get_output_port_force_angle(),
                  "force_error": check.get_output_port_force_error(),
                  "desired_force": driver.get_output_port_desired_force(),
-                 "measured_torque": loop["measured_torque"]},
+                 "measured_torque": loop.measured_torque},
         systems={"kinematics": kinematics, "hand_driver": driver, "grasp_check": check,
-                 **loop["systems"]})
+                 **loop.systems})
 
 
-def _add_python_loop(builder, station, kinematics, params: HandCascadeParams) -> dict:
+@dataclasses.dataclass
+class FingerLoop:
+    """The 1 kHz finger loop's ports (:func:`add_finger_loop`)."""
+    desired_position: InputPort
+    """q_fd (the hand driver's output)."""
+    actuation: OutputPort
+    """The drives' torque (the plant's hand actuation)."""
+    measured_torque: OutputPort
+    """τ_f, the torque sensors' reading."""
+    check_torque: OutputPort
+    """What the grasp check reads: τ_f (``python``) or τ_f low-passed (``linear``, for a
+    check built with ``filtered_input=True``)."""
+    systems: dict
+
+
+def add_finger_loop(builder: DiagramBuilder, params: HandCascadeParams, joint_names, effort,
+                    seed: int, hand_state: OutputPort,
+                    contact_forces: OutputPort) -> FingerLoop:
+    """Adds the finger loop (cascade D8–D9, drive lag, torque sensor) of ``params.loop``
+    reading the hand's ``[q; v]`` and generalized contact forces; ``effort`` the drives'
+    limits, ``seed`` the sensor noise's."""
+    add = _add_linear_loop if params.loop == "linear" else _add_python_loop
+    return add(builder, params, joint_names, np.asarray(effort, dtype=float), int(seed),
+               hand_state, contact_forces)
+
+
+def _add_python_loop(builder, params, joint_names, effort, seed, hand_state,
+                     contact) -> FingerLoop:
     """FingerPdCascade, FingerJointDrive, FingerTorqueSensor (Python systems)."""
-    plant, n, c = station.plant, kinematics.num_joints, params.cascade
-    kp, kd = c.per_joint(kinematics.joint_names)
+    c = params.cascade
+    kp, kd = c.per_joint(joint_names)
     cascade = builder.AddNamedSystem(
         "finger_pd_cascade", FingerPdCascade(kp, kd, c.k_t, c.k_j, c.period))
-    drive = builder.AddNamedSystem("finger_joint_drive",
-                                   FingerJointDrive(kinematics.effort, params.drive))
-    sensor = builder.AddNamedSystem(
-        "finger_torque_sensor",
-        FingerTorqueSensor(n, params.sensor, station.scenario.simulation.seed))
-    builder.Connect(plant.get_generalized_contact_forces_output_port(station.hand),
-                    sensor.get_input_port_generalized_contact_forces())
-    builder.Connect(plant.get_state_output_port(station.hand),
-                    cascade.get_input_port_estimated_state())
+    drive = builder.AddNamedSystem("finger_joint_drive", FingerJointDrive(effort, params.drive))
+    sensor = builder.AddNamedSystem("finger_torque_sensor",
+                                    FingerTorqueSensor(len(kp), params.sensor, seed))
+    builder.Connect(contact, sensor.get_input_port_generalized_contact_forces())
+    builder.Connect(hand_state, cascade.get_input_port_estimated_state())
     builder.Connect(sensor.get_output_port_measured_torque(),
                     cascade.get_input_port_measured_torque())
     builder.Connect(cascade.get_output_port_commanded_torque(),
                     drive.get_input_port_commanded_torque())
-    builder.Connect(drive.get_output_port_actuation(),
-                    plant.get_actuation_input_port(station.hand))
     measured = sensor.get_output_port_measured_torque()
-    return {"desired_position": cascade.get_input_port_desired_position(),
-            "measured_torque": measured, "check_torque": measured,
-            "systems": {"finger_pd_cascade": cascade, "finger_joint_drive": drive,
-                        "finger_torque_sensor": sensor}}
+    return FingerLoop(cascade.get_input_port_desired_position(),
+                      drive.get_output_port_actuation(), measured, measured,
+                      {"finger_pd_cascade": cascade, "finger_joint_drive": drive,
+                       "finger_torque_sensor": sensor})
 
 
-def _add_linear_loop(builder, station, kinematics, params: HandCascadeParams) -> dict:
+def _add_linear_loop(builder, params, joint_names, effort, seed, hand_state,
+                     contact) -> FingerLoop:
     """The same loop from Drake's C++ blocks (:mod:`~assistive_drake.hand.finger_loop_blocks`):
 
-    hand state, q_fd, τ_f ─▶ mux ─▶ finger_pd_cascade (LinearSystem) ─▶ finger_drive_limit
-    (Saturation) ─▶ finger_joint_drive (LinearSystem) ─▶ plant; contact τ (, noise) ─▶
-    finger_torque_sensor (LinearSystem) ─▶ τ_f ─▶ finger_torque_filter (LinearSystem) ─▶ check.
+    [q; v], q_fd, τ_f ─▶ finger_pd_cascade_inputs (Multiplexer) ─▶ finger_pd_cascade
+    (LinearSystem) ─▶ finger_drive_limit (Saturation) ─▶ finger_joint_drive (LinearSystem) ─▶
+    actuation; contact τ (, finger_torque_noise) ─▶ finger_torque_sensor (LinearSystem) ─▶ τ_f
+    ─▶ finger_torque_filter (LinearSystem, the grasp check's low-pass).
     """
-    plant, n, c = station.plant, kinematics.num_joints, params.cascade
-    kp, kd = c.per_joint(kinematics.joint_names)
-    h = c.period
+    c = params.cascade
+    kp, kd = c.per_joint(joint_names)
+    n, h = len(kp), c.period
     mux = builder.AddNamedSystem("finger_pd_cascade_inputs", Multiplexer([2 * n, n, n]))
     cascade = builder.AddNamedSystem("finger_pd_cascade", LinearSystem(
         *cascade_state_space(kp, kd, c.k_t, c.k_j, h), time_period=h))
-    limit = builder.AddNamedSystem("finger_drive_limit",
-                                   Saturation(-kinematics.effort, kinematics.effort))
+    limit = builder.AddNamedSystem("finger_drive_limit", Saturation(-effort, effort))
     drive = builder.AddNamedSystem("finger_joint_drive", LinearSystem(
         *drive_state_space(n, params.drive.time_constant, h), time_period=h))
     sigma = params.sensor.noise_std
@@ -212,13 +237,12 @@ def _add_linear_loop(builder, station, kinematics, params: HandCascadeParams) ->
         *sensor_state_space(n, sigma), time_period=h))
     torque_filter = builder.AddNamedSystem("finger_torque_filter", LinearSystem(
         *torque_filter_state_space(n, filter_factor(params.check)), time_period=h))
-    systems = {"finger_pd_cascade": cascade, "finger_drive_limit": limit,
-               "finger_joint_drive": drive, "finger_torque_sensor": sensor,
-               "finger_torque_filter": torque_filter}
-    contact = plant.get_generalized_contact_forces_output_port(station.hand)
+    systems = {"finger_pd_cascade_inputs": mux, "finger_pd_cascade": cascade,
+               "finger_drive_limit": limit, "finger_joint_drive": drive,
+               "finger_torque_sensor": sensor, "finger_torque_filter": torque_filter}
     if sigma > 0:
-        noise = builder.AddNamedSystem("finger_torque_noise", FingerTorqueNoise(
-            n, params.sensor, station.scenario.simulation.seed))
+        noise = builder.AddNamedSystem("finger_torque_noise",
+                                       FingerTorqueNoise(n, params.sensor, seed))
         sensor_in = builder.AddNamedSystem("finger_torque_sensor_inputs", Multiplexer([n, n]))
         builder.Connect(contact, sensor_in.get_input_port(0))
         builder.Connect(noise.get_output_port_noise(), sensor_in.get_input_port(1))
@@ -226,16 +250,14 @@ def _add_linear_loop(builder, station, kinematics, params: HandCascadeParams) ->
         systems.update(finger_torque_noise=noise, finger_torque_sensor_inputs=sensor_in)
     else:
         builder.Connect(contact, sensor.get_input_port())
-    builder.Connect(plant.get_state_output_port(station.hand), mux.get_input_port(0))
+    builder.Connect(hand_state, mux.get_input_port(0))
     builder.Connect(sensor.get_output_port(), mux.get_input_port(2))
     builder.Connect(mux.get_output_port(0), cascade.get_input_port())
     builder.Connect(cascade.get_output_port(), limit.get_input_port())
     builder.Connect(limit.get_output_port(), drive.get_input_port())
-    builder.Connect(drive.get_output_port(), plant.get_actuation_input_port(station.hand))
     builder.Connect(sensor.get_output_port(), torque_filter.get_input_port())
-    return {"desired_position": mux.get_input_port(1),
-            "measured_torque": sensor.get_output_port(),
-            "check_torque": torque_filter.get_output_port(), "systems": systems}
+    return FingerLoop(mux.get_input_port(1), drive.get_output_port(), sensor.get_output_port(),
+                      torque_filter.get_output_port(), systems)
 
 
 def _check_hand_actuation(station) -> None:

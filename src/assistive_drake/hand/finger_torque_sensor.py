@@ -11,7 +11,7 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 
 from ..validation import check_number
 
-__all__ = ["FingerTorqueSensor", "FingerTorqueSensor_", "FingerTorqueSensorParams"]
+__all__ = ["FingerTorqueSensor", "FingerTorqueSensor_", "FingerTorqueSensorParams", "noise_block"]
 
 _BLOCK = 1024
 
@@ -103,8 +103,7 @@ def FingerTorqueSensor_(T):
                 return np.zeros(self._n)
             block, row = divmod(int(k), _BLOCK)
             if self._block_index != block:  # memo of a pure function of (seed, block)
-                rng = np.random.Generator(np.random.Philox(key=self._seed, counter=block))
-                self._block = rng.standard_normal((_BLOCK, self._n))
+                self._block = noise_block(self._seed, block, self._n)
                 self._block_index = block
             return self._params.noise_std * self._block[row]
 
@@ -119,3 +118,11 @@ def FingerTorqueSensor_(T):
 
 
 FingerTorqueSensor = FingerTorqueSensor_[None]
+
+
+def noise_block(seed: int, block: int, num_joints: int) -> np.ndarray:
+    """Unit white noise of samples ``block·B … block·B + B − 1`` (B = 1024), one row per
+    sample: ``Generator(Philox(key=seed, counter=block)).standard_normal((B, n))``."""
+    rng = np.random.Generator(np.random.Philox(key=int(seed), counter=int(block)))
+    return rng.standard_normal((_BLOCK, int(num_joints)))
+

@@ -11,7 +11,8 @@ from pydrake.systems.framework import LeafSystem
 from ..validation import check_number
 from .hand_kinematics import FINGERS, HandKinematics
 
-__all__ = ["FrictionConeGraspCheck", "FrictionConeGraspCheckParams", "GraspState"]
+__all__ = ["FrictionConeGraspCheck", "FrictionConeGraspCheckParams", "GraspState",
+           "filter_factor"]
 
 
 class GraspState(enum.IntEnum):
@@ -62,7 +63,7 @@ class FrictionConeGraspCheckParams:
     """Period of the torque filter, s (the 1 kHz control kernel)."""
     estimate_period: float = 0.005
     """Period of the force estimate and the classification, s (a multiple of ``period``;
-    the planner reads the grasp state at 100 Hz)."""
+    200 Hz, the hand driver's rate: the planner reads the grasp state at 50 Hz)."""
 
     def check(self, where: str, key: str) -> None:
         check_number(where, f"{key}.gamma_lim_deg", self.gamma_lim_deg, low=0.0,
@@ -152,26 +153,38 @@ class FrictionConeGraspCheck(LeafSystem):
     placements of ``tests/scenarios/test_grasp_scenario.py``) it is right 30/30. The paper's
     own limits were "empirically found".
 
-    All outputs are discrete state, updated every ``period``: ``grasp_state`` (1: the
-    GraspState value), ``contact_force`` (15: f_ext per finger, palm frame), ``force_angle``
-    (5: γ̃ in rad, π where a finger has no force or no desired force) and ``force_error``
-    (5: f̃ in N).
+    Two rates, two periodic events: the torque low-pass every ``period`` (1 kHz) and the
+    estimate and classification every ``estimate_period`` (200 Hz, the hand driver's rate),
+    which uses the low-pass value of its own instant. All outputs are discrete state
+    updated by the 200 Hz event: ``grasp_state`` (1: the GraspState value),
+    ``contact_force`` (15: f_ext per finger, palm frame), ``force_angle`` (5: γ̃ in rad, π
+    where a finger has no force or no desired force) and ``force_error`` (5: f̃ in N).
+
+    With ``filtered_input=True`` the ``measured_torque`` input is taken as already low-pass
+    filtered (the hand driver's C++ filter block, :func:`~assistive_drake.hand.
+    finger_loop_blocks.torque_filter_state_space`, whose output at step k is the filter's
+    value after step k) and the check has only its 200 Hz event.
 
     Args:
         kinematics: the hand's :class:`HandKinematics`.
         params: :class:`FrictionConeGraspCheckParams`.
+        filtered_input: the input is the filtered torque (no filter inside).
     """
 
-    def __init__(self, kinematics: HandKinematics, params: FrictionConeGraspCheckParams = None):
+    def __init__(self, kinematics: HandKinematics, params: FrictionConeGraspCheckParams = None,
+                 filtered_input: bool = False):
         super().__init__()
         params = FrictionConeGraspCheckParams() if params is None else params
         if not (np.isfinite(params.period) and params.period > 0):
             raise ValueError("FrictionConeGraspCheck: period must be > 0 s")
+        if not (np.isfinite(params.estimate_period) and params.estimate_period > 0):
+            raise ValueError("FrictionConeGraspCheck: estimate_period must be > 0 s")
         if not params.f_lim_low < params.f_lim_high:
             raise ValueError("FrictionConeGraspCheck: f_lim_low must be < f_lim_high")
         if not (0 < params.gamma_lim_deg <= 180):
             raise ValueError("FrictionConeGraspCheck: gamma_lim_deg must be in (0, 180]")
         self._kin, self._params = kinematics, params
+        self._filtered_input = bool(filtered_input)
         self._context = kinematics.plant.CreateDefaultContext()
         self._finger_v = np.stack([kinematics.finger_v[f] for f in FINGERS])
         self._thumb = FINGERS.index("thumb")
@@ -179,10 +192,8 @@ class FrictionConeGraspCheck(LeafSystem):
         if not (1 <= params.min_valid_fingers <= len(FINGERS) - 1):
             raise ValueError(f"FrictionConeGraspCheck: min_valid_fingers must be in "
                              f"1..{len(FINGERS) - 1}, got {params.min_valid_fingers}")
-        self._decimation = max(1, int(round(params.estimate_period / params.period)))
         n, m = kinematics.num_joints, len(FINGERS)
-        tc = params.filter_time_constant
-        self._beta = 1.0 if tc == 0 else 1.0 - np.exp(-params.period / tc)
+        self._beta = filter_factor(params)
         self._state = self.DeclareVectorInputPort(name="estimated_state", size=2 * n)
         self._tau = self.DeclareVectorInputPort(name="measured_torque", size=n)
         self._f_desired = self.DeclareVectorInputPort(name="desired_force", size=3 * m)
@@ -191,8 +202,11 @@ class FrictionConeGraspCheck(LeafSystem):
         self._g_force = self.DeclareDiscreteState(num_state_variables=3 * m)
         self._g_angle = self.DeclareDiscreteState(vector=np.full(m, np.pi))
         self._g_error = self.DeclareDiscreteState(num_state_variables=m)
+        if not self._filtered_input:
+            self.DeclarePeriodicDiscreteUpdateEvent(
+                period_sec=params.period, offset_sec=0.0, update=self._update_filter)
         self.DeclarePeriodicDiscreteUpdateEvent(
-            period_sec=params.period, offset_sec=0.0, update=self._update)
+            period_sec=params.estimate_period, offset_sec=0.0, update=self._update_estimate)
         self._out_state = self.DeclareStateOutputPort(name="grasp_state",
                                                       state_index=self._g_state)
         self._out_force = self.DeclareStateOutputPort(name="contact_force",
@@ -261,20 +275,32 @@ class FrictionConeGraspCheck(LeafSystem):
             return GraspState.PUSHED_OUT, gamma, f_tilde
         return GraspState.NOT_ENCLOSED, gamma, f_tilde
 
-    def _update(self, context, discrete_state):
-        n = self._kin.num_joints
+    def _filtered(self, context) -> np.ndarray:
+        """The low-pass value after this instant's filter step (what the 1 kHz event writes)."""
         tau = self._tau.Eval(context)
+        if self._filtered_input:
+            return tau
         filtered = context.get_discrete_state(self._g_filter).value()
-        filtered = filtered + self._beta * (tau - filtered)
-        discrete_state.get_mutable_vector(self._g_filter).SetFromVector(filtered)
-        k = int(round(context.get_time() / self._params.period))
-        if k % self._decimation:
-            return  # the other groups keep their values
+        return filtered + self._beta * (tau - filtered)
+
+    def _update_filter(self, context, discrete_state):
+        discrete_state.get_mutable_vector(self._g_filter).SetFromVector(self._filtered(context))
+
+    def _update_estimate(self, context, discrete_state):
+        # Runs with the filter event at the same instants (both see the same context): the
+        # estimate uses the filter's new value, as one 1 kHz update computing both would.
+        n = self._kin.num_joints
         q = self._state.Eval(context)[:n]
-        f_ext = self.estimate_forces(q, filtered)
+        f_ext = self.estimate_forces(q, self._filtered(context))
         f_fd = np.asarray(self._f_desired.Eval(context)).reshape(len(FINGERS), 3)
         state, gamma, f_tilde = self.classify(f_ext, f_fd)
         discrete_state.get_mutable_vector(self._g_state).SetFromVector([float(state)])
         discrete_state.get_mutable_vector(self._g_force).SetFromVector(f_ext.reshape(-1))
         discrete_state.get_mutable_vector(self._g_angle).SetFromVector(gamma)
         discrete_state.get_mutable_vector(self._g_error).SetFromVector(f_tilde)
+
+
+def filter_factor(params: FrictionConeGraspCheckParams) -> float:
+    """β of the torque low-pass f[k+1] = f[k] + β (τ[k] − f[k]) at ``params.period``."""
+    tc = params.filter_time_constant
+    return 1.0 if tc == 0 else 1.0 - float(np.exp(-params.period / tc))

@@ -57,8 +57,8 @@ class HandDriverParams:
     """PRESHAPE moves each joint to this fraction of its planned contact angle."""
     limit_margin: float = 0.05
     """Desired positions stay this far inside the joint limits, rad."""
-    period: float = 0.001
-    """Update period, s."""
+    period: float = 0.005
+    """Update period, s (200 Hz: the hand's second rate; the finger loop runs at 1 kHz)."""
 
     def check(self, where: str, key: str) -> None:
         check_number(where, f"{key}.object_diameter", self.object_diameter, low=0.0,
