@@ -1,9 +1,10 @@
 """``assistive-drake calibrate``: calibrate the Kalman decoder and the trigger on the simulated
 participant (open-loop center-out, then closed loop with error attenuation) and save them.
 
-    assistive-drake calibrate --dims 2|3 [--out FILE] [--seed N]
+    assistive-drake calibrate --dims 2|3 [--out FILE|DIR] [--seed N]
 
-The file (``.npz``, see :mod:`assistive_drake.hmi.decoder_file`) holds A, H, W, Q, c, the bin
+``--out`` names the file (``.npz``, its folder must exist) or an existing folder (or one
+written with a trailing ``/``), in which the file is ``decoder_<dims>d.npz``. The file (``.npz``, see :mod:`assistive_drake.hmi.decoder_file`) holds A, H, W, Q, c, the bin
 width, the LDA trigger, and as metadata the participant it was calibrated on, so a scenario
 can load both with :func:`assistive_drake.hmi.load_decoder`.
 """
@@ -12,10 +13,11 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import os
 import sys
 from pathlib import Path
 
-__all__ = ["register"]
+__all__ = ["decoder_path", "register"]
 
 
 def _nonnegative_int(text: str) -> int:
@@ -45,8 +47,9 @@ def register(subparsers) -> None:
                     "them to FILE (.npz).")
     p.add_argument("--dims", type=int, choices=(2, 3), default=2,
                    help="2: four targets in a plane; 3: and one above the center (default 2)")
-    p.add_argument("--out", type=Path, default=None,
-                   help="decoder file to write (default: out/decoder_<dims>d.npz)")
+    p.add_argument("--out", default=None, metavar="FILE|DIR",
+                   help="decoder file to write (.npz), or an existing folder to write "
+                        "decoder_<dims>d.npz in (default: out/decoder_<dims>d.npz)")
     p.add_argument("--seed", type=_nonnegative_int, default=0,
                    help="seed of the target orders (default 0)")
     p.add_argument("--participant-seed", type=_nonnegative_int, default=None,
@@ -63,6 +66,26 @@ def register(subparsers) -> None:
     p.add_argument("--no-evaluate", action="store_true",
                    help="skip the held-out evaluation session")
     p.set_defaults(handler=_run)
+
+
+def decoder_path(out: str | None, dims: int) -> Path:
+    """Where ``--out`` says to write the decoder of ``dims`` dimensions.
+
+    None: ``out/decoder_<dims>d.npz`` (its folder is created). An existing folder, or a path
+    ending in ``/``: ``decoder_<dims>d.npz`` in it. Otherwise the file as given. Raises
+    ValueError (one line) if that file's folder does not exist or its suffix is not ``.npz``.
+    """
+    name = f"decoder_{dims}d.npz"
+    if out is None:
+        return Path("out") / name
+    text = str(out)
+    as_folder = text.endswith(("/", os.sep)) or Path(text).is_dir()
+    path = Path(text) / name if as_folder else Path(text)
+    if not path.parent.is_dir():
+        raise ValueError(f"--out {text}: folder {path.parent} does not exist")
+    if path.suffix != ".npz":
+        raise ValueError(f"--out {text}: expected a .npz file or an existing folder")
+    return path
 
 
 def _run(args) -> int:
@@ -83,7 +106,11 @@ def _run(args) -> int:
         participant.population.seed = args.participant_seed
     if args.units is not None:
         participant.population.n_tuned = args.units
-    out = args.out if args.out is not None else Path("out") / f"decoder_{args.dims}d.npz"
+    try:
+        out = decoder_path(args.out, args.dims)
+    except ValueError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     try:
         result = calibrate(params, participant, seed=args.seed)
         metadata = {"participant": participant, "calibration": params, "seed": args.seed,
