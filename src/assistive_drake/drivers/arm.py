@@ -33,9 +33,10 @@ class ControlKernelParams:
     observer: MomentumObserverParams = dataclasses.field(default_factory=MomentumObserverParams)
     detector: CollisionDetectorParams = dataclasses.field(
         default_factory=CollisionDetectorParams)
-    fused: bool = False
-    """One fused ``ArmControlKernel`` system (the fast path) instead of the six separate
-    systems of the modular wiring (for per-law analysis)."""
+    fused: bool = True
+    """One fused :class:`~assistive_drake.control.ArmControlKernel` (the hot path, the
+    default) or, with false, the six separate systems of :func:`wire_control_kernel` (per-law
+    logs and ``Linearize``); both compute the same laws."""
 
     def check(self, where: str, key: str) -> None:
         for f in dataclasses.fields(self):
@@ -146,11 +147,10 @@ class ControlKernel:
 
     def ports(self) -> DriverPorts:
         """The kernel's ports as the arm driver exports them."""
-        inputs = {"V_WT_commanded": self.V_WT_commanded}
-        if all(hasattr(s, "get_input_port_payload_kg") for s in (self.impedance, self.observer)):
-            # One exported input reaches both: the payload is part of each one's model.
-            inputs["payload_kg"] = [self.impedance.get_input_port_payload_kg(),
-                                    self.observer.get_input_port_payload_kg()]
+        # One exported payload input reaches both: the payload is part of each one's model.
+        inputs = {"V_WT_commanded": self.V_WT_commanded,
+                  "payload_kg": [self.impedance.get_input_port_payload_kg(),
+                                 self.observer.get_input_port_payload_kg()]}
         tcp, walls, detector = self.tcp, self.walls, self.detector
         return DriverPorts(
             inputs=inputs,
