@@ -94,7 +94,7 @@ class FingerForceSensor(LeafSystem):
         self._block = (-1, None)
         self._contact = self.DeclareVectorInputPort(
             name="generalized_contact_forces", size=plant.num_velocities(model_instance))
-        state = self.DeclareDiscreteState(1)
+        state = self.DeclareDiscreteState(num_state_variables=1)
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=params.period, offset_sec=0.0,
                                                 update=self._update)
         self._measured = self.DeclareStateOutputPort(name="measured_force", state_index=state)

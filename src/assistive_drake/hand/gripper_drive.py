@@ -85,7 +85,7 @@ def GripperDrive_(T):
             model = BasicVector_[T](x0 if T == float else
                                     np.array([AutoDiffXd(x) for x in x0], dtype=object))
             self._v_g = self.DeclareVectorInputPort(name="finger_velocity", size=1)
-            state = self.DeclareDiscreteState(model)
+            state = self.DeclareDiscreteState(model_vector=model)
             self.DeclarePeriodicDiscreteUpdateEvent(period_sec=params.period, offset_sec=0.0,
                                                     update=self._update)
             self._desired = self.DeclareStateOutputPort(name="desired_state", state_index=state)

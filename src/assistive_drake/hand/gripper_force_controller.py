@@ -76,7 +76,7 @@ def GripperForceController_(T):
             self._force = self.DeclareVectorInputPort(name="applied_force", size=1)
             zero = BasicVector_[T](np.zeros(1) if T == float
                                    else np.array([AutoDiffXd(0.0)], dtype=object))
-            state = self.DeclareDiscreteState(zero)
+            state = self.DeclareDiscreteState(model_vector=zero)
             self.DeclarePeriodicDiscreteUpdateEvent(period_sec=params.time_step,
                                                     offset_sec=0.0, update=self._update)
             self._v_g = self.DeclareStateOutputPort(name="finger_velocity", state_index=state)

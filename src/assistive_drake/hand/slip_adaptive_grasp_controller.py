@@ -231,7 +231,7 @@ def SlipAdaptiveGraspController_(T):
                 state0 = np.zeros(NUM_DISCRETE_STATES)
                 state0[:NUM_ESTIMATES] = x0
                 state0[DESIRED_FORCE] = x0[W_HAT] / x0[MU_HAT]
-                self._state = self.DeclareDiscreteState(state0)
+                self._state = self.DeclareDiscreteState(vector=state0)
                 self.DeclarePeriodicDiscreteUpdateEvent(
                     period_sec=self._h, offset_sec=0.0, update=self._update)
                 deps = {self.xd_ticket()}
@@ -245,7 +245,8 @@ def SlipAdaptiveGraspController_(T):
                     name="estimates", size=NUM_ESTIMATES, calc=self._calc_estimates,
                     prerequisites_of_calc=deps)
             else:
-                self._state = self.DeclareContinuousState(BasicVector_[T](_array(x0)))
+                self._state = self.DeclareContinuousState(
+                    model_vector=BasicVector_[T](_array(x0)))
                 self._v_g = self.DeclareVectorOutputPort(
                     name="finger_velocity", size=1, calc=self._calc_continuous(0))
                 self._F_d = self.DeclareVectorOutputPort(

@@ -73,7 +73,7 @@ def SlipIdealObject_(T):
                 model = BasicVector_[T](np.array(x0, dtype=float))
             else:
                 model = BasicVector_[T](np.array([AutoDiffXd(x) for x in x0], dtype=object))
-            self.DeclareContinuousState(model)
+            self.DeclareContinuousState(model_vector=model)
             self._v_g = self.DeclareVectorInputPort(name="finger_velocity", size=1)
             deps = {self.xc_ticket()}
             self._force = self.DeclareVectorOutputPort(

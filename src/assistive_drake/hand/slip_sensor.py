@@ -147,9 +147,10 @@ class SlipSensor(LeafSystem):
             model_value=AbstractValue.Make([SpatialVelocity()]))
         self._contact = self.DeclareVectorInputPort(
             name="generalized_contact_forces", size=plant.num_velocities(model_instance))
-        measured = self.DeclareDiscreteState(1)
-        true = self.DeclareDiscreteState(1)
-        self._remaining = self.DeclareDiscreteState(1)  # samples left in a random dropout
+        measured = self.DeclareDiscreteState(num_state_variables=1)
+        true = self.DeclareDiscreteState(num_state_variables=1)
+        # samples left in a random dropout
+        self._remaining = self.DeclareDiscreteState(num_state_variables=1)
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=params.period, offset_sec=0.0,
                                                 update=self._update)
         self._slip = self.DeclareStateOutputPort(name="slip_velocity", state_index=measured)
