@@ -9,8 +9,8 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, Linearize
 
-from assistive_drake.perception import (BaseServoParams, BaseVisualServo, BaseVisualServo_,
-                                        DiffDriveBase, DiffDriveParams)
+from assistive_drake.base import DiffDriveBase, DiffDriveParams
+from assistive_drake.perception import BaseServoParams, BaseVisualServo, BaseVisualServo_
 from assistive_drake.perception.base_visual_servo import base_error, theta_u_interaction
 
 

@@ -11,6 +11,8 @@ import dataclasses
 import typing
 
 from .arm import ArmDriver, ControlKernelParams, JointHoldParams, add_arm_driver
+from .base import BaseDriver, add_base_driver
+from .cameras import CameraDriver, add_camera_driver, check_cameras
 from .common import DriverPorts
 from .hand import HandDriver, HandHoldParams, add_hand_driver
 
@@ -23,11 +25,16 @@ class Drivers:
     """``drivers:`` of a scenario file: one entry per driven model instance (role)."""
     arm: typing.Optional[ArmDriver] = None
     hand: typing.Optional[HandDriver] = None
+    base: typing.Optional[BaseDriver] = None
+    cameras: typing.Dict[str, CameraDriver] = dataclasses.field(default_factory=dict)
+    """Rendered cameras by name (their ports: ``<name>.rgb_image``, ...)."""
 
     def check(self, where: str) -> None:
         for f in dataclasses.fields(self):
             config = getattr(self, f.name)
-            if config is not None:
+            if f.name == "cameras":
+                check_cameras(config, where)
+            elif config is not None:
                 config.check(where, f"drivers.{f.name}")
 
     def model_instance(self, role: str) -> str:
@@ -38,7 +45,7 @@ class Drivers:
 
 #: role → the function that adds its driver. Order matters: the arm before the hand (the
 #: hand's hold needs the arm's instance for its gravity model).
-_ADDERS = {"arm": add_arm_driver, "hand": add_hand_driver}
+_ADDERS = {"arm": add_arm_driver, "hand": add_hand_driver, "base": add_base_driver}
 
 
 def apply_drivers(builder, station) -> dict[str, DriverPorts]:
@@ -49,4 +56,6 @@ def apply_drivers(builder, station) -> dict[str, DriverPorts]:
         config = getattr(drivers, role)
         if config is not None:
             ports[role] = add(builder, station, config)
+    for name, config in drivers.cameras.items():  # after the roles: a camera may ride one
+        ports[name] = add_camera_driver(builder, station, name, config)
     return ports

@@ -15,6 +15,7 @@ from .center_out_open_loop import (CenterOutLayout, OpenLoopCenterOut, OpenLoopP
 from .decoder_file import DecoderFile, load_decoder, save_decoder
 from .error_attenuation import ErrorAttenuation, ErrorAttenuation_
 from .fuzzy_command_interpreter import FuzzyCommandInterpreter, FuzzyParams, VoiceCommand
+from .gesture_trigger import GESTURES, GestureParams, GestureTrigger
 from .kalman_model import (KalmanDecoderParams, decode_counts, fit_kalman,
                            steady_state_covariance)
 from .kalman_velocity_decoder import KalmanVelocityDecoder, KalmanVelocityDecoder_
@@ -30,7 +31,8 @@ from .udp_hmi_source import UdpHmiParams, UdpHmiSource, pack_packet, parse_packe
 __all__ = [
     "CalibrationParams", "CalibrationResult", "CenterOutLayout", "ClosedLoopCenterOut",
     "ClosedLoopParams", "DecoderFile", "ErrorAttenuation", "ErrorAttenuation_",
-    "FuzzyCommandInterpreter", "FuzzyParams", "KalmanDecoderParams", "KalmanVelocityDecoder",
+    "FuzzyCommandInterpreter", "FuzzyParams", "GESTURES", "GestureParams", "GestureTrigger",
+    "KalmanDecoderParams", "KalmanVelocityDecoder",
     "KalmanVelocityDecoder_", "NeuralPopulation", "NeuralPopulationParams",
     "OpenLoopCenterOut", "OpenLoopParams", "OpenLoopSchedule", "ParticipantIntent",
     "ParticipantParams", "ScriptedHmiSource", "SessionLog", "SimulatedParticipant",

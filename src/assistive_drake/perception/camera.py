@@ -23,7 +23,8 @@ from pydrake.systems.sensors import CameraInfo, RgbdSensor
 from ..validation import ScenarioError, check_number
 
 __all__ = ["CameraParams", "PinholeCamera", "StereoRigParams", "add_rgb_camera",
-           "ensure_vtk_renderer", "look_at_rotation", "RENDERER_NAME", "RENDER_PIXEL_OFFSET"]
+           "ensure_vtk_renderer", "look_at_rotation", "rgbd_sensor", "RENDERER_NAME",
+           "RENDER_PIXEL_OFFSET"]
 
 #: The renderer every camera of this package uses (RenderEngineVtk renders headless).
 RENDERER_NAME = "vtk"
@@ -175,18 +176,28 @@ def ensure_vtk_renderer(scene_graph: SceneGraph, name: str = RENDERER_NAME) -> N
         scene_graph.AddRenderer(name, MakeRenderEngineVtk(RenderEngineVtkParams()))
 
 
+def rgbd_sensor(camera: PinholeCamera, parent: FrameId, X_BP: RigidTransform | None = None,
+                near: float = 0.05, far: float = 10.0) -> RgbdSensor:
+    """An ``RgbdSensor`` rendering ``camera`` with :data:`RENDERER_NAME`, mounted on geometry
+    frame ``parent`` (a body's frame B) at ``X_BP · camera.X_PC`` (X_BP: the camera's parent
+    frame P in B; identity by default). Connect its query input yourself."""
+    core = RenderCameraCore(RENDERER_NAME, camera.info, ClippingRange(near, far),
+                            RigidTransform())
+    X_BC = camera.X_PC if X_BP is None else X_BP.multiply(camera.X_PC)
+    return RgbdSensor(parent, X_BC, ColorRenderCamera(core, False),
+                      DepthRenderCamera(core, DepthRange(near * 1.01, far * 0.99)))
+
+
 def add_rgb_camera(builder: DiagramBuilder, scene_graph: SceneGraph, camera: PinholeCamera,
                    name: str, parent: FrameId | None = None, near: float = 0.05,
                    far: float = 10.0) -> RgbdSensor:
     """Adds an ``RgbdSensor`` named ``name`` rendering ``camera`` (mounted at ``X_PC`` on
     geometry frame ``parent``, the world by default); its query input is connected.
-    Only the colour image is meant to be used (the depth image is not evaluated)."""
+    Only the colour image is meant to be used (the depth image is not evaluated).
+    (The station's cameras are drivers: :mod:`assistive_drake.drivers.cameras`.)"""
     ensure_vtk_renderer(scene_graph)
-    core = RenderCameraCore(RENDERER_NAME, camera.info, ClippingRange(near, far),
-                            RigidTransform())
-    sensor = builder.AddNamedSystem(name, RgbdSensor(
-        parent if parent is not None else scene_graph.world_frame_id(), camera.X_PC,
-        ColorRenderCamera(core, False), DepthRenderCamera(core, DepthRange(near * 1.01,
-                                                                            far * 0.99))))
+    sensor = builder.AddNamedSystem(name, rgbd_sensor(
+        camera, parent if parent is not None else scene_graph.world_frame_id(), near=near,
+        far=far))
     builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
     return sensor

@@ -94,7 +94,7 @@ class HaarFaceDetector(LeafSystem):
         self._cascade = frontal_face_cascade()
         self._image = self.DeclareAbstractInputPort(
             name="color_image", model_value=Value(ImageRgba8U()))
-        self._index = self.DeclareDiscreteState(5)
+        self._index = self.DeclareDiscreteState(num_state_variables=5)
         self._face = self.DeclareVectorOutputPort(
             name="face", size=4, calc=self._calc_face, prerequisites_of_calc={self.xd_ticket()})
         self._found = self.DeclareVectorOutputPort(

@@ -12,9 +12,13 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from ..validation import check_number
 from .camera import PinholeCamera
-from .gesture_trigger import KEYPOINTS
 
-__all__ = ["PoseEstimatorParams", "SimulatedPoseEstimator"]
+__all__ = ["KEYPOINTS", "PoseEstimatorParams", "SimulatedPoseEstimator"]
+
+#: Body keypoints, in the order of the ``keypoints`` output (OpenPose's body parts we use;
+#: the user model has a ``keypoint_<name>`` frame for each).
+KEYPOINTS = ("nose", "left_eye", "right_eye", "neck", "left_shoulder", "right_shoulder",
+             "left_elbow", "right_elbow", "left_wrist", "right_wrist", "left_hip", "right_hip")
 
 _STREAM = 7  # stream id of this system's seeded generators
 
@@ -50,7 +54,7 @@ class SimulatedPoseEstimator(LeafSystem):
         - keypoints
 
     Every frame k the user's ``keypoint_<name>`` frames (``seated_user_articulated.sdf``, in
-    :data:`~assistive_drake.perception.gesture_trigger.KEYPOINTS` order) are projected into
+    :data:`KEYPOINTS` order) are projected into
     the camera (mounted at ``camera.X_PC`` on the body ``camera_body``, or in the world),
     plus Gaussian pixel noise (σ = ``noise_px``); each keypoint is dropped with probability
     ``dropout``, as are keypoints behind the camera or outside the image. ``keypoints`` is
@@ -73,7 +77,7 @@ class SimulatedPoseEstimator(LeafSystem):
         self._camera_body = None if camera_body is None else int(camera_body.index())
         self._poses = self.DeclareAbstractInputPort(
             name="body_poses", model_value=Value([RigidTransform()]))
-        self._index = self.DeclareDiscreteState(3 * len(KEYPOINTS))
+        self._index = self.DeclareDiscreteState(num_state_variables=3 * len(KEYPOINTS))
         self._keypoints = self.DeclareVectorOutputPort(
             name="keypoints", size=3 * len(KEYPOINTS), calc=self._calc,
             prerequisites_of_calc={self.xd_ticket()})

@@ -14,8 +14,8 @@ from ..validation import ScenarioError, check_choice, check_number
 from .camera import PinholeCamera
 from .haar_face_detector import HaarParams, detect_faces, frontal_face_cascade, to_gray
 
-__all__ = ["StereoFaceTracker", "StereoFaceTrackerParams", "hairline_search",
-           "column_search", "track_point"]
+__all__ = ["FaceTrackerConfig", "StereoFaceTracker", "StereoFaceTrackerParams",
+           "hairline_search", "column_search", "track_point"]
 
 _GRAY = np.array([0.299, 0.587, 0.114])
 
@@ -79,6 +79,27 @@ class StereoFaceTrackerParams:
         check_number(where, f"{key}.max_step", self.max_step, low=0.0, low_open=True)
         check_number(where, f"{key}.period", self.period, low=0.0, low_open=True, high=1.0)
         self.haar.check(where, f"{key}.haar")
+
+
+@dataclasses.dataclass
+class FaceTrackerConfig:
+    """The face tracker part (:func:`~assistive_drake.parts.add_face_tracker`): which of the
+    station's cameras form the stereo rig, whose face it tracks, and the tracker itself."""
+    cameras: typing.List[str] = dataclasses.field(
+        default_factory=lambda: ["left_camera", "right_camera"])
+    """The rig: the names of two of the station's ``drivers.cameras`` (left, right), fixed
+    in the world and rectified (same aim, ``x_offset`` ∓ baseline/2)."""
+    user_model: str = "seated_user"
+    """Model instance of the user (its ``forehead`` and ``mouth`` frames at t = 0 calibrate
+    the tracker's offsets, as ISAC's operator picks the point)."""
+    tracker: StereoFaceTrackerParams = dataclasses.field(
+        default_factory=StereoFaceTrackerParams)
+
+    def check(self, where: str, key: str) -> None:
+        if len(self.cameras) != 2 or len(set(self.cameras)) != 2:
+            raise ScenarioError(f"{where}: {key}.cameras: expected two different camera "
+                                f"names (left, right), got {list(self.cameras)}")
+        self.tracker.check(where, f"{key}.tracker")
 
 
 def _dark(pixels: np.ndarray, threshold: float) -> np.ndarray:
@@ -229,7 +250,7 @@ class StereoFaceTracker(LeafSystem):
                                      right.project(self._initial_forehead)]
         if self._initial_mouth is not None:
             state[self._MO] = self._initial_mouth
-        self._index = self.DeclareDiscreteState(state)
+        self._index = self.DeclareDiscreteState(vector=state)
         outputs = (("p_WForehead", self._FH), ("p_WMouth", self._MO), ("v_WHead", self._VEL),
                    ("sudden_motion", slice(self._FLAG, self._FLAG + 1)),
                    ("valid", slice(self._VALID, self._VALID + 1)), ("pixels", self._PIX))

@@ -244,7 +244,8 @@ class VirtualVisualServoPose(LeafSystem):
         self._X_WB = self.DeclareVectorInputPort(name="X_WB", size=7)
         identity = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
         # State: X_CO (7), X_WO (7), valid, residual, iterations.
-        self._index = self.DeclareDiscreteState(identity + identity + [0.0, 0.0, 0.0])
+        self._index = self.DeclareDiscreteState(
+            vector=np.array(identity + identity + [0.0, 0.0, 0.0]))
         parts = {"X_CO": slice(0, 7), "X_WO": slice(7, 14), "valid": slice(14, 15),
                  "residual_px": slice(15, 16), "iterations": slice(16, 17)}
         self._outputs = {

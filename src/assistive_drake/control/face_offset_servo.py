@@ -1,4 +1,5 @@
-"""Keeps the hand at a fixed offset from the tracked mouth; backs off on sudden head motion."""
+"""Keeps the hand at a fixed offset from the tracked mouth; backs off on sudden head motion
+(a controller on the arm kernel's velocity input)."""
 
 # No `from __future__ import annotations`: yaml_load_typed reads FaceOffsetServoParams' types.
 

@@ -10,14 +10,25 @@ import typing
 
 import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
+from pydrake.common.value import Value
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from ..hand.friction_cone_grasp_check import GraspState
+from ..hand.hand_driver import HandMode
 from ..validation import ScenarioError, check_number
 
-__all__ = ["FetchMode", "FetchParams", "FetchSequencer"]
+__all__ = ["FetchMode", "FetchParams", "FetchSequencer", "Transition"]
 
 _log = logging.getLogger(__name__)
+
+
+class Transition(typing.NamedTuple):
+    """One mode change of the sequencer: when, into which mode, and who caused it."""
+    t: float
+    mode: "FetchMode"
+    cause: str
+    """``user: ...`` (the gesture) or ``sensor: ...`` (a servo's thresholds, the grasp check)."""
 
 
 class FetchMode(enum.IntEnum):
@@ -105,7 +116,7 @@ class FetchSequencer(LeafSystem):
         - hand_command
         - mode
 
-    Modes (:class:`FetchMode`, every ``period``; transitions are logged with their time
+    Modes (:class:`FetchMode`, every ``period``; each transition is recorded with its time
     and cause):
 
     * WAIT_FOR_GESTURE → BASE_SERVO when the gesture ``trigger`` rises (the user).
@@ -119,10 +130,16 @@ class FetchSequencer(LeafSystem):
       grasp (TCP at ``grasp_offset``, x up, z along the base's heading) moved back
       ``pregrasp_distance`` along its z; the arm servo's velocity passes through. → ARM_APPROACH
       when it is done (Algorithm 3's thresholds), with the grasp pose itself as the goal.
-    * ARM_APPROACH → GRASP when done: ``hand_command`` = [GRASP, ``grasp_force``].
-    * GRASP → DONE if ``grasp_state`` is VALID ``grasp_wait`` later, else FAILED.
+    * ARM_APPROACH → GRASP when done: ``hand_command`` = [HandMode.GRASP, ``grasp_force``].
+    * GRASP → DONE if ``grasp_state`` is GraspState.VALID ``grasp_wait`` later, else FAILED.
 
     Outside their modes the base and arm commands are zero. ``mode`` is the mode's index.
+
+    Everything the sequencer remembers is in the context (DESIGN §3): the mode and the tuple
+    of :class:`Transition` records are abstract state, the goals, the hand command, the last
+    object pose and the times numeric (discrete) state; one unrestricted periodic event
+    updates both. Simulating the same diagram twice gives the same transitions
+    (:meth:`transitions`, :meth:`times`).
     """
 
     def __init__(self, X_BC: RigidTransform, params: FetchParams | None = None,
@@ -132,40 +149,42 @@ class FetchSequencer(LeafSystem):
         params.check("FetchSequencer", "params")
         self._X_BC = X_BC
         self._p_OM = np.asarray(p_OM, dtype=float)
-        self.transitions: list[tuple[float, str, str]] = []
-        """(time, mode entered, cause) — filled as the simulation runs (for the log)."""
         self._inputs = {}
         for name, size in (("trigger", 1), ("X_CO", 7), ("X_WO", 7), ("vvs_valid", 1),
                            ("base_pose", 3),
                            ("base_v_command", 2), ("base_done", 1), ("arm_V_WT_commanded", 6),
                            ("arm_done", 1), ("grasp_state", 1)):
             self._inputs[name] = self.DeclareVectorInputPort(name=name, size=size)
-        # State: [mode, base goal (3), goal set, X_WT goal (7), hand command (2), t_mode,
-        #         t_trigger, t_base_done, t_arm_done, t_done, last X_BO (7), X_BO set]
+        # Numeric state: [base goal (3), goal set, X_WT goal (7), hand command (2), t_mode,
+        #                 t_trigger, t_base_done, t_arm_done, t_done, last X_BO (7), X_BO set]
         identity = [1.0, 0, 0, 0, 0, 0, 0]
         self._index = self.DeclareDiscreteState(
-            np.r_[0.0, 0.0, 0.0, 0.0, 0.0, identity, 0.0, 0.0, -1, -1, -1, -1, -1,
-                  identity, 0.0])
-        self._S = dict(mode=0, goal=slice(1, 4), goal_set=4, arm_goal=slice(5, 12),
-                       hand=slice(12, 14), t_mode=14, t_trigger=15, t_base=16, t_arm=17,
-                       t_done=18, obj=slice(19, 26), obj_set=26)
+            vector=np.r_[0.0, 0.0, 0.0, 0.0, identity, float(HandMode.OPEN), 0.0, 0.0,
+                         -1, -1, -1, -1, -1, identity, 0.0])
+        self._S = dict(goal=slice(0, 3), goal_set=3, arm_goal=slice(4, 11),
+                       hand=slice(11, 13), t_mode=13, t_trigger=14, t_base=15, t_arm=16,
+                       t_done=17, obj=slice(18, 25), obj_set=25)
+        self._mode_index = self.DeclareAbstractState(
+            model_value=Value[object](FetchMode.WAIT_FOR_GESTURE))
+        self._transitions_index = self.DeclareAbstractState(model_value=Value[object](()))
+        mode_ticket = self.abstract_state_ticket(self._mode_index)
         S = self._S
         self._outputs = {}
         for name, part in (("base_pose_desired", S["goal"]), ("X_WT_goal", S["arm_goal"]),
-                           ("hand_command", S["hand"]), ("mode", slice(0, 1))):
+                           ("hand_command", S["hand"])):
             self._outputs[name] = self.DeclareVectorOutputPort(
                 name=name, size=part.stop - part.start, calc=self._make_calc(part),
                 prerequisites_of_calc={self.xd_ticket()})
         self._outputs["v_command"] = self.DeclareVectorOutputPort(
             name="v_command", size=2, calc=self._calc_v,
-            prerequisites_of_calc={self.xd_ticket(),
-                                   self._inputs["base_v_command"].ticket()})
+            prerequisites_of_calc={mode_ticket, self._inputs["base_v_command"].ticket()})
         self._outputs["V_WT_commanded"] = self.DeclareVectorOutputPort(
             name="V_WT_commanded", size=6, calc=self._calc_V,
-            prerequisites_of_calc={self.xd_ticket(),
-                                   self._inputs["arm_V_WT_commanded"].ticket()})
-        self.DeclarePeriodicDiscreteUpdateEvent(period_sec=params.period, offset_sec=0.0,
-                                                update=self._update)
+            prerequisites_of_calc={mode_ticket, self._inputs["arm_V_WT_commanded"].ticket()})
+        self._outputs["mode"] = self.DeclareVectorOutputPort(
+            name="mode", size=1, calc=self._calc_mode, prerequisites_of_calc={mode_ticket})
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=params.period, offset_sec=0.0,
+                                                    update=self._update)
 
     # Accessors: get_input_port_<name>() / get_output_port_<name>() for every port.
     def get_input_port_trigger(self):
@@ -216,6 +235,14 @@ class FetchSequencer(LeafSystem):
     def get_output_port_mode(self):
         return self._outputs["mode"]
 
+    def mode(self, context) -> FetchMode:
+        """The mode in ``context`` (this system's context)."""
+        return context.get_abstract_state(self._mode_index).get_value()
+
+    def transitions(self, context) -> tuple[Transition, ...]:
+        """Every transition so far, oldest first, from the state in ``context``."""
+        return context.get_abstract_state(self._transitions_index).get_value()
+
     def times(self, context) -> dict:
         """When the trigger came, the base and the arm were done and the task ended (s; None
         if not reached), from the state in ``context``."""
@@ -231,18 +258,32 @@ class FetchSequencer(LeafSystem):
                                                              [1, 0, 0]])),
                               self._params.grasp_offset)
 
+    def base_goal(self, p_WO) -> np.ndarray:
+        """The base's goal m* = [x, y, θ*] for the object at ``p_WO`` (world): the object at
+        ``standoff`` in the docked base's frame, heading θ* = ``approach_heading``."""
+        th = self._params.approach_heading
+        c, s = math.cos(th), math.sin(th)
+        dx, dy = self._params.standoff
+        return np.array([p_WO[0] - (c * dx - s * dy), p_WO[1] - (s * dx + c * dy), th])
+
+    def docked_grasp_pose(self, p_WO) -> RigidTransform:
+        """The grasp pose X_WT* in the world for the object at ``p_WO``, in the axes of the
+        base docked at :meth:`base_goal`."""
+        at = RigidTransform(RotationMatrix.MakeZRotation(self._params.approach_heading), p_WO)
+        return at.multiply(self.grasp_pose_in_object())
+
     def _make_calc(self, part):
         def calc(context, output: BasicVector):
             output.SetFromVector(context.get_discrete_state(self._index).value()[part])
         return calc
 
-    def _mode(self, context) -> FetchMode:
-        return FetchMode(int(context.get_discrete_state(self._index).value()[0]))
+    def _calc_mode(self, context, output: BasicVector):
+        output.SetFromVector([float(self.mode(context))])
 
     def _calc_v(self, context, output: BasicVector):
         # (The servo's command is only evaluated when it passes: outside its mode it is not
         # needed, and the kernel samples this output every millisecond.)
-        if self._mode(context) == FetchMode.BASE_SERVO:
+        if self.mode(context) == FetchMode.BASE_SERVO:
             v = self._inputs["base_v_command"].Eval(context)
             if np.all(np.isfinite(v)):
                 output.SetFromVector(v)
@@ -250,7 +291,7 @@ class FetchSequencer(LeafSystem):
         output.SetFromVector(np.zeros(2))
 
     def _calc_V(self, context, output: BasicVector):
-        if self._mode(context) in (FetchMode.ARM_PREGRASP, FetchMode.ARM_APPROACH):
+        if self.mode(context) in (FetchMode.ARM_PREGRASP, FetchMode.ARM_APPROACH):
             V = self._inputs["arm_V_WT_commanded"].Eval(context)
             if np.all(np.isfinite(V)):
                 output.SetFromVector(V)
@@ -258,8 +299,7 @@ class FetchSequencer(LeafSystem):
         output.SetFromVector(np.zeros(6))
 
     def _object_in_base(self, context, state) -> RigidTransform | None:
-        """This frame's X_BO if VVS is valid (and remembered in ``state``), else the last one
-        (None if there was none)."""
+        """This frame's X_BO if VVS is valid (and remembered in ``state``), else None."""
         x = self._inputs["X_CO"].Eval(context)
         if (self._inputs["vvs_valid"].Eval(context)[0] >= 0.5 and np.all(np.isfinite(x))
                 and np.linalg.norm(x[:4]) > 1e-9):
@@ -291,22 +331,17 @@ class FetchSequencer(LeafSystem):
         approach = X_BT.rotation().matrix()[:, 2]
         return _vector(RigidTransform(X_BT.rotation(), X_BT.translation() - back * approach))
 
-    def _enter(self, state, mode: FetchMode, t: float, cause: str) -> None:
-        state[0] = float(mode)
-        state[self._S["t_mode"]] = t
-        self.transitions.append((t, mode.name, cause))
-        _log.info("fetch: %.3f s → %s (%s)", t, mode.name, cause)
-
-    def _update(self, context, discrete_state):
+    def _next(self, context, state) -> tuple[FetchMode, str] | None:
+        """The numeric state's update in place (``state``: a copy), and the transition it
+        calls for (None if the mode stays)."""
         p, S = self._params, self._S
         t = context.get_time()
-        state = context.get_discrete_state(self._index).value().copy()
-        mode = FetchMode(int(state[0]))
+        mode = self.mode(context)
         inputs = {name: port.Eval(context) for name, port in self._inputs.items()}
         if mode == FetchMode.WAIT_FOR_GESTURE:
             if inputs["trigger"][0] >= 0.5:
                 state[S["t_trigger"]] = t
-                self._enter(state, FetchMode.BASE_SERVO, t, "user: hand raised")
+                return FetchMode.BASE_SERVO, "user: hand raised"
         elif mode == FetchMode.BASE_SERVO:
             pose = inputs["base_pose"]
             X_BO = self._object_in_base(context, state)
@@ -314,34 +349,48 @@ class FetchSequencer(LeafSystem):
                     and np.linalg.norm(pose[:2] - state[S["goal"]][:2]) < p.goal_freeze_distance)
             x_WO = inputs["X_WO"]
             if X_BO is not None and np.all(np.isfinite(x_WO)) and not near:
-                p_WO = self.upright_position(_pose(x_WO))
-                th = p.approach_heading
-                c, s = math.cos(th), math.sin(th)
-                dx, dy = p.standoff
-                state[S["goal"]] = [p_WO[0] - (c * dx - s * dy), p_WO[1] - (s * dx + c * dy), th]
+                state[S["goal"]] = self.base_goal(self.upright_position(_pose(x_WO)))
                 state[S["goal_set"]] = 1.0
             if state[S["goal_set"]] > 0.5 and inputs["base_done"][0] >= 0.5 and near:
                 state[S["t_base"]] = t
-                X_BO = self._last_object(state)
-                state[S["arm_goal"]] = self._arm_goal(X_BO, p.pregrasp_distance)
-                self._enter(state, FetchMode.ARM_PREGRASP, t,
-                            "sensor: base within Algorithm 2's thresholds")
+                state[S["arm_goal"]] = self._arm_goal(self._last_object(state),
+                                                      p.pregrasp_distance)
+                return FetchMode.ARM_PREGRASP, "sensor: base within Algorithm 2's thresholds"
         elif mode == FetchMode.ARM_PREGRASP:
             if inputs["arm_done"][0] >= 0.5 and t - state[S["t_mode"]] > 2 * p.period:
                 self._object_in_base(context, state)
                 state[S["arm_goal"]] = self._arm_goal(self._last_object(state), 0.0)
-                self._enter(state, FetchMode.ARM_APPROACH, t,
-                            "sensor: pre-grasp within Algorithm 3's thresholds")
+                return (FetchMode.ARM_APPROACH,
+                        "sensor: pre-grasp within Algorithm 3's thresholds")
         elif mode == FetchMode.ARM_APPROACH:
             if inputs["arm_done"][0] >= 0.5 and t - state[S["t_mode"]] > 2 * p.period:
                 state[S["t_arm"]] = t
-                state[S["hand"]] = [2.0, p.grasp_force]  # HandMode.GRASP
-                self._enter(state, FetchMode.GRASP, t,
-                            "sensor: grasp pose within Algorithm 3's thresholds")
+                state[S["hand"]] = [float(HandMode.GRASP), p.grasp_force]
+                return FetchMode.GRASP, "sensor: grasp pose within Algorithm 3's thresholds"
         elif mode == FetchMode.GRASP:
             if t - state[S["t_mode"]] >= p.grasp_wait:
-                valid = int(round(inputs["grasp_state"][0])) == 1  # GraspState.VALID
+                grasp = int(round(inputs["grasp_state"][0]))
                 state[S["t_done"]] = t
-                self._enter(state, FetchMode.DONE if valid else FetchMode.FAILED, t,
-                            f"sensor: grasp state {int(round(inputs['grasp_state'][0]))}")
-        discrete_state.get_mutable_vector(self._index).SetFromVector(state)
+                done = FetchMode.DONE if grasp == GraspState.VALID else FetchMode.FAILED
+                return done, f"sensor: grasp state {_grasp_name(grasp)}"
+        return None
+
+    def _update(self, context, next_state):
+        state = context.get_discrete_state(self._index).value().copy()
+        change = self._next(context, state)
+        if change is not None:
+            mode, cause = change
+            t = context.get_time()
+            state[self._S["t_mode"]] = t
+            next_state.get_mutable_abstract_state(self._mode_index).set_value(mode)
+            next_state.get_mutable_abstract_state(self._transitions_index).set_value(
+                self.transitions(context) + (Transition(t, mode, cause),))
+            _log.info("fetch: %.3f s → %s (%s)", t, mode.name, cause)
+        next_state.get_mutable_discrete_state(self._index).SetFromVector(state)
+
+
+def _grasp_name(value: int) -> str:
+    try:
+        return GraspState(value).name
+    except ValueError:
+        return str(value)

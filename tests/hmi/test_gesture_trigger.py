@@ -6,16 +6,15 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from assistive_drake.perception import (GESTURES, GestureParams, GestureTrigger,
-                                        PoseEstimatorParams, SimulatedPoseEstimator)
+from assistive_drake.hmi import GESTURES, GestureParams, GestureTrigger
+from assistive_drake.hmi.gesture_trigger import feature_vector, similarities
+from assistive_drake.perception import KEYPOINTS, PoseEstimatorParams, SimulatedPoseEstimator
 from assistive_drake.perception.camera import CameraParams
-from assistive_drake.perception.gesture_trigger import KEYPOINTS, feature_vector, similarities
 from assistive_drake.station import make_parser
 from assistive_drake.validation import ScenarioError
-
-from perception_fixtures import FrameRunner
 
 PERIOD = 1.0 / 30.0
 #: A camera 2.5 m before the seated user, at the mobile base's camera height.
@@ -51,11 +50,15 @@ def test_features_and_similarities_by_hand():
 
 
 def feed(trigger, frames):
-    runner = FrameRunner(trigger)
+    """(gesture, trigger) after each frame's update (frame k at k·PERIOD)."""
+    simulator = Simulator(trigger)
+    context = simulator.get_mutable_context()
     out = []
     for k, kp in enumerate(frames):
-        runner.feed(k * PERIOD, keypoints=np.ravel(kp))
-        out.append((runner.output("gesture")[0], runner.output("trigger")[0]))
+        trigger.get_input_port_keypoints().FixValue(context, np.ravel(kp))
+        simulator.AdvanceTo(k * PERIOD + 1e-6)
+        out.append((trigger.get_output_port_gesture().Eval(context)[0],
+                    trigger.get_output_port_trigger().Eval(context)[0]))
     return out
 
 
@@ -95,7 +98,6 @@ def user_scene(shoulder: float):
     builder.ExportInput(estimator.get_input_port_body_poses(), "body_poses")
     builder.Connect(estimator.get_output_port_keypoints(), trigger.get_input_port_keypoints())
     diagram = builder.Build()
-    from pydrake.systems.analysis import Simulator
     simulator = Simulator(diagram)
     diagram.get_input_port(0).FixValue(simulator.get_mutable_context(), poses)
     return simulator, estimator, trigger

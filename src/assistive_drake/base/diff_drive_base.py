@@ -1,4 +1,4 @@
-"""The non-holonomic differential-drive base (Mobi paper eq. 11)."""
+"""The non-holonomic differential-drive base (Mobi paper eq. 11): a drive."""
 
 # No `from __future__ import annotations`: yaml_load_typed reads DiffDriveParams' real types.
 
@@ -96,7 +96,7 @@ def DiffDriveBase_(T):
             self._params = params = params or DiffDriveParams()
             self._command = self.DeclareVectorInputPort(name="v_command", size=2)
             x0 = list(params.initial_pose) + [0.0, 0.0, 0.0, 0.0]  # + φ_L, φ_R, v, ω
-            self._index = self.DeclareDiscreteState(BasicVector_[T](x0))
+            self._index = self.DeclareDiscreteState(model_vector=BasicVector_[T](x0))
             self._pose = self.DeclareVectorOutputPort(
                 name="base_pose", size=3, calc=self._calc_pose,
                 prerequisites_of_calc={self.xd_ticket()})

@@ -7,7 +7,7 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.primitives import Linearize
 
-from assistive_drake.perception import DiffDriveBase, DiffDriveBase_, DiffDriveParams
+from assistive_drake.base import DiffDriveBase, DiffDriveBase_, DiffDriveParams
 from assistive_drake.validation import ScenarioError
 
 FAST = DiffDriveParams(max_acceleration=1e6, max_angular_acceleration=1e6, max_speed=1.0,

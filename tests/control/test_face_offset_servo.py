@@ -10,7 +10,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import (ConstantVectorSource, Demultiplexer, Integrator,
                                         Linearize, Multiplexer)
 
-from assistive_drake.perception import FaceOffsetServo, FaceOffsetServo_, FaceOffsetServoParams
+from assistive_drake.control.face_offset_servo import (FaceOffsetServo, FaceOffsetServo_,
+                                                      FaceOffsetServoParams)
 from assistive_drake.validation import ScenarioError
 
 PARAMS = FaceOffsetServoParams(offset=[-0.16, 0.0, -0.08], backoff_offset=[-0.32, 0.0, -0.12],

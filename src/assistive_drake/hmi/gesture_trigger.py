@@ -1,4 +1,5 @@
-"""Hand-gesture recognition that triggers the interaction (Mobi paper §2.1)."""
+"""Hand-gesture recognition that triggers the interaction (Mobi paper §2.1): an HMI whose
+input is a pose estimator's body keypoints."""
 
 # No `from __future__ import annotations`: yaml_load_typed reads GestureParams' real types.
 
@@ -8,14 +9,11 @@ import typing
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from ..perception.simulated_pose_estimator import KEYPOINTS
 from ..validation import ScenarioError, check_number
 
 __all__ = ["GESTURES", "GestureParams", "GestureTrigger", "KEYPOINTS", "feature_vector",
            "similarities"]
-
-#: Body keypoints, in the order of the ``keypoints`` input (OpenPose's body parts we use).
-KEYPOINTS = ("nose", "left_eye", "right_eye", "neck", "left_shoulder", "right_shoulder",
-             "left_elbow", "right_elbow", "left_wrist", "right_wrist", "left_hip", "right_hip")
 _K = {name: i for i, name in enumerate(KEYPOINTS)}
 
 #: The 14 features: "a is above b" (smaller image row), 7 per side (right first).
@@ -102,8 +100,9 @@ class GestureTrigger(LeafSystem):
         - trigger
 
     Mobi (Weng et al. 2022, §2.1): every frame the keypoints (OpenPose's; here
-    :class:`SimulatedPoseEstimator`'s) give a feature vector of 14 relations (wrist or elbow
-    above shoulder, nose, neck or eye, per side), each ±1, or 0 when a keypoint is missing.
+    :class:`~assistive_drake.perception.SimulatedPoseEstimator`'s) give a feature vector of
+    14 relations (wrist or elbow above shoulder, nose, neck or eye, per side), each ±1, or 0
+    when a keypoint is missing.
     Its similarity to each defined gesture is the number of equal minus different features
     (missing ones count 0): −14..14. The frame's gesture is the most similar one if that
     similarity reaches ``similarity_threshold``, else undefined. The last ``vote_frames``
@@ -122,8 +121,8 @@ class GestureTrigger(LeafSystem):
         self._keypoints = self.DeclareVectorInputPort(name="keypoints", size=3 * len(KEYPOINTS))
         # State: [gesture, trigger, count, similarities (g), votes (n)].
         self._g, self._n = g, n
-        self._index = self.DeclareDiscreteState(np.r_[-1.0, 0.0, 0.0, np.zeros(g),
-                                                      -np.ones(n)])
+        self._index = self.DeclareDiscreteState(
+            vector=np.r_[-1.0, 0.0, 0.0, np.zeros(g), -np.ones(n)])
         self._gesture = self.DeclareVectorOutputPort(
             name="gesture", size=1, calc=self._make_calc(slice(0, 1)),
             prerequisites_of_calc={self.xd_ticket()})
