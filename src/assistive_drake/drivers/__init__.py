@@ -14,6 +14,7 @@ from .arm import ArmDriver, ControlKernelParams, JointHoldParams, add_arm_driver
 from .base import BaseDriver, add_base_driver
 from .cameras import CameraDriver, add_camera_driver, check_cameras
 from .common import DriverPorts
+from .gripper import GripperDriver, add_gripper_driver
 from .hand import HandDriver, HandHoldParams, add_hand_driver
 
 __all__ = ["ArmDriver", "ControlKernelParams", "DriverPorts", "Drivers", "HandDriver",
@@ -25,6 +26,7 @@ class Drivers:
     """``drivers:`` of a scenario file: one entry per driven model instance (role)."""
     arm: typing.Optional[ArmDriver] = None
     hand: typing.Optional[HandDriver] = None
+    gripper: typing.Optional[GripperDriver] = None
     base: typing.Optional[BaseDriver] = None
     cameras: typing.Dict[str, CameraDriver] = dataclasses.field(default_factory=dict)
     """Rendered cameras by name (their ports: ``<name>.rgb_image``, ...)."""
@@ -45,7 +47,8 @@ class Drivers:
 
 #: role → the function that adds its driver. Order matters: the arm before the hand (the
 #: hand's hold needs the arm's instance for its gravity model).
-_ADDERS = {"arm": add_arm_driver, "hand": add_hand_driver, "base": add_base_driver}
+_ADDERS = {"arm": add_arm_driver, "hand": add_hand_driver, "gripper": add_gripper_driver,
+           "base": add_base_driver}
 
 
 def apply_drivers(builder, station) -> dict[str, DriverPorts]:
