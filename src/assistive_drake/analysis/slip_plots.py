@@ -1,11 +1,42 @@
-"""Figures of the slip-adaptive grasp runs (like UCF-MANUS Figs. 4 and 5)."""
+"""Figures and event times of the slip-adaptive grasp runs (like UCF-MANUS Figs. 4 and 5)."""
 
 from __future__ import annotations
 
 import numpy as np
 from matplotlib.figure import Figure
 
-__all__ = ["plot_slip_run"]
+__all__ = ["plot_slip_run", "slip_distances", "slip_events"]
+
+
+def slip_events(t: np.ndarray, slip_measured: np.ndarray, slip_true: np.ndarray, *,
+                lift_start: float, deadband: float, dropped: bool) -> dict:
+    """Slip detection (the first non-zero reading after the lift starts) and arrest (the true
+    slip velocity stays within the sensor's resolution for the rest of the run, ≥ 0.2 s;
+    None if the object dropped or the lift has not started), s."""
+    after = t >= lift_start
+    hits = np.flatnonzero(after & np.isfinite(slip_measured)
+                          & (np.abs(np.nan_to_num(slip_measured)) > 0))
+    detected = float(t[hits[0]]) if hits.size else None
+    slipping = np.flatnonzero(after & (np.abs(slip_true) > deadband))
+    arrested = None
+    if dropped or t[-1] < lift_start:
+        arrested = None
+    elif not slipping.size:
+        arrested = float(lift_start)
+    elif t[-1] - t[slipping[-1]] >= 0.2:
+        arrested = float(t[slipping[-1]])
+    return {"detected": detected, "arrested": arrested}
+
+
+def slip_distances(t: np.ndarray, slip_distance: np.ndarray, *, lift_start: float,
+                   arrested: float | None) -> tuple[float, float | None]:
+    """(slip from the lift's start to the arrest or the end, creep after the arrest), m."""
+    s0 = float(np.interp(lift_start, t, slip_distance)) if t[-1] >= lift_start \
+        else float(slip_distance[-1])
+    t_stop = arrested if arrested is not None else float(t[-1])
+    at_stop = float(np.interp(t_stop, t, slip_distance))
+    creep = float(slip_distance[-1] - at_stop) if arrested is not None else None
+    return at_stop - s0, creep
 
 
 def plot_slip_run(t: np.ndarray, applied: np.ndarray, measured: np.ndarray,
