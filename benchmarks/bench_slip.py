@@ -10,17 +10,20 @@ figure; the figure to quote is ``wall_ratio_slip_vs_plant`` (same run, same mach
 """
 
 import argparse
+import dataclasses
 import time
 
 import numpy as np
 from common import emit
+from pydrake.multibody.tree import PdControllerGains
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource
 
 from assistive_drake import build_diagram, load_scenario
+from assistive_drake.drivers import Drivers
 from assistive_drake.scenarios import slip
-from assistive_drake.station import BOTTLE_RADIUS_M
+from assistive_drake.station import BOTTLE_RADIUS_M, make_station
 
 
 def run(diagram, context, duration):
@@ -33,21 +36,44 @@ def run(diagram, context, duration):
 
 
 def plant_with_constant_gripper_command(scenario):
-    """The slip rig's plant, lift and lift trajectory; the fingers held at a fixed set point."""
+    """The slip rig's station without drivers (plant and lift), the lift trajectory and
+    feed-forward; the fingers' PD servos held at a fixed set point."""
+    name = scenario.drivers.gripper.model_instance
+    drive = scenario.drivers.gripper.params.drive
+
+    def pre_finalize(plant, parser):
+        slip.add_lift(scenario)(plant, parser)
+        for i in plant.GetJointActuatorIndices():  # (before Finalize: filter the full list)
+            actuator = plant.get_joint_actuator(i)
+            if plant.GetModelInstanceName(actuator.model_instance()) == name:
+                actuator.set_controller_gains(PdControllerGains(p=drive.finger_kp,
+                                                                d=drive.finger_kd))
+
+    def pre_build(builder, station):
+        ports = slip.export_lift(builder, station)
+        ports.inputs["gripper.desired_state"] = station.plant.get_desired_state_input_port(
+            station.plant.GetModelInstanceByName(name))
+        return ports
+
+    station = make_station(dataclasses.replace(scenario, drivers=Drivers()),
+                           pre_finalize=pre_finalize, pre_build=pre_build)
+    plant = station.plant
+    gripper = plant.GetModelInstanceByName(name)
+    n = plant.num_actuators(gripper)
     builder = DiagramBuilder()
-    station, lift = slip.add_slip_station(builder, scenario)
-    plant, s = station.plant, scenario.systems
-    n = plant.num_actuators(station.hand)
+    builder.AddSystem(station.diagram)
     # Pads touch the bottle at q = gap/2 - r; press 1.05 N through the servo stiffness.
     open_half_gap = 0.045
-    q = open_half_gap - BOTTLE_RADIUS_M + 1.05 / s.drive.finger_kp
-    command = builder.AddNamedSystem("gripper_constant_command",
-                                     ConstantVectorSource(np.r_[np.full(n, q), np.zeros(n)]))
-    builder.Connect(command.get_output_port(), plant.get_desired_state_input_port(station.hand))
-    source = builder.AddNamedSystem(
-        "lift_trajectory",
-        TrajectorySource(slip.lift_trajectory(s.lift), output_derivative_order=1))
-    builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(lift))
+    q = open_half_gap - BOTTLE_RADIUS_M + 1.05 / drive.finger_kp
+    carried = scenario.lift.carriage_mass_kg + sum(plant.get_body(i).default_mass()
+                                                   for i in plant.GetBodyIndices(gripper))
+    g = float(np.linalg.norm(plant.gravity_field().gravity_vector()))
+    for port, source in (
+            ("gripper.desired_state", ConstantVectorSource(np.r_[np.full(n, q), np.zeros(n)])),
+            ("lift.desired_state", TrajectorySource(slip.lift_trajectory(scenario.lift),
+                                                    output_derivative_order=1)),
+            ("lift.actuation", ConstantVectorSource([carried * g]))):
+        builder.Connect(builder.AddSystem(source).get_output_port(), station.input(port))
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     station.set_default_parameters(station.plant.GetMyMutableContextFromRoot(context))
@@ -58,10 +84,12 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=7.0)
     parser.add_argument("--bottle", default="full", choices=("empty", "half", "full"))
-    parser.add_argument("--controller", default="adaptive", choices=slip.CONTROLLERS)
+    parser.add_argument("--controller", default="adaptive", choices=tuple(slip.CONTROLLERS))
     args = parser.parse_args()
-    scenario = load_scenario("slip")
-    scenario.bottle.fill, scenario.task.controller = args.bottle, args.controller
+    options = argparse.ArgumentParser()
+    slip.add_arguments(options)
+    scenario = slip.apply_arguments(load_scenario("slip"), options.parse_args(
+        ["--bottle", args.bottle, "--controller", args.controller]))
     built = build_diagram(scenario)
     emit(figure="slip_build_time_s", value=built.build_time_s)
     wall_slip, cpu_slip = run(built.diagram, built.create_context(), args.duration)

@@ -38,8 +38,8 @@ from ..station import add_station
 from ..validation import check_number
 
 __all__ = ["CONTROLLERS", "SCHEMA", "SlipLiftParams", "SlipScenario", "SlipTask",
-           "add_arguments", "apply_arguments", "build", "check", "lift_trajectory",
-           "run_data"]
+           "add_arguments", "add_lift", "apply_arguments", "build", "check", "export_lift",
+           "lift_trajectory", "run_data"]
 
 #: ``--controller`` → the gripper driver's kind.
 CONTROLLERS = {"adaptive": "slip_adaptive", "fixed": "fixed", "squeeze": "squeeze"}
@@ -152,7 +152,7 @@ def lift_trajectory(lift: SlipLiftParams) -> PiecewisePolynomial:
     return PiecewisePolynomial(segments, breaks)
 
 
-def _add_lift(scenario: SlipScenario):
+def add_lift(scenario: SlipScenario):
     """The ``pre_finalize`` hook: model instance ``lift`` (carriage on ``lift_z`` along world
     z from ``lift.base_frame``, PD actuator), the gripper's ``mount`` welded to the carriage."""
     lift, where = scenario.lift, scenario.source or scenario.name
@@ -180,7 +180,7 @@ def _add_lift(scenario: SlipScenario):
     return pre_finalize
 
 
-def _export_lift(builder, station) -> DriverPorts:
+def export_lift(builder, station) -> DriverPorts:
     """The ``pre_build`` hook: the lift PD's set point crosses the station's boundary."""
     plant = station.plant
     return DriverPorts(inputs={"lift.desired_state": plant.get_desired_state_input_port(
@@ -190,8 +190,8 @@ def _export_lift(builder, station) -> DriverPorts:
 def build(scenario: SlipScenario, meshcat: Meshcat | None = None) -> BuiltDiagram:
     """Station (gripper driver, lift) + lift trajectory and feed-forward + command + logs."""
     builder = DiagramBuilder()
-    station = add_station(builder, scenario, pre_finalize=_add_lift(scenario),
-                          pre_build=_export_lift)
+    station = add_station(builder, scenario, pre_finalize=add_lift(scenario),
+                          pre_build=export_lift)
     plant = station.plant
     source = builder.AddNamedSystem(
         "lift_trajectory", TrajectorySource(lift_trajectory(scenario.lift),
