@@ -10,11 +10,10 @@ import typing
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 
-from ..control import (CartesianImpedanceController, CartesianImpedanceParams,
-                       CollisionDetector, CollisionDetectorParams, DesiredPoseIntegrator,
-                       DesiredPoseIntegratorParams, JointHoldController, MomentumObserver,
-                       MomentumObserverParams, TcpKinematics, VirtualEnvironment,
-                       VirtualEnvironmentParams)
+from ..control import (ArmControlKernel, ArmControlKernelParams,
+                       CartesianImpedanceController, CollisionDetector, DesiredPoseIntegrator,
+                       JointHoldController, MomentumObserver, TcpKinematics,
+                       VirtualEnvironment)
 from ..validation import ScenarioError, check_number
 from .common import DriverPorts, one_kind
 
@@ -23,25 +22,12 @@ __all__ = ["ArmDriver", "ControlKernelParams", "JointHoldParams", "add_arm_drive
 
 
 @dataclasses.dataclass
-class ControlKernelParams:
-    """Parameters of the soft-robotics control kernel (DLR paper §3.1)."""
-    impedance: CartesianImpedanceParams = dataclasses.field(
-        default_factory=CartesianImpedanceParams)
-    walls: VirtualEnvironmentParams = dataclasses.field(default_factory=VirtualEnvironmentParams)
-    integrator: DesiredPoseIntegratorParams = dataclasses.field(
-        default_factory=DesiredPoseIntegratorParams)
-    observer: MomentumObserverParams = dataclasses.field(default_factory=MomentumObserverParams)
-    detector: CollisionDetectorParams = dataclasses.field(
-        default_factory=CollisionDetectorParams)
+class ControlKernelParams(ArmControlKernelParams):
+    """``drivers.arm.kernel``: the kernel's laws (DLR paper §3.1) and how they are wired."""
     fused: bool = True
     """One fused :class:`~assistive_drake.control.ArmControlKernel` (the hot path, the
     default) or, with false, the six separate systems of :func:`wire_control_kernel` (per-law
     logs and ``Linearize``); both compute the same laws."""
-
-    def check(self, where: str, key: str) -> None:
-        for f in dataclasses.fields(self):
-            if f.name != "fused":
-                getattr(self, f.name).check(where, f"{key}.{f.name}")
 
 
 @dataclasses.dataclass
@@ -116,7 +102,6 @@ def add_arm_driver(builder: DiagramBuilder, station, config: ArmDriver) -> Drive
 
 
 def _add_fused_kernel(builder, robot, state, actuation, applied, q0, params) -> DriverPorts:
-    from ..control import ArmControlKernel
     kernel = builder.AddNamedSystem("arm_control_kernel", ArmControlKernel(robot, params, q0))
     builder.Connect(state, kernel.get_input_port_estimated_state())
     builder.Connect(applied, kernel.get_input_port_applied_actuation())
