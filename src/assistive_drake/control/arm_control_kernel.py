@@ -3,9 +3,10 @@
 The same laws as the six modular systems (:class:`TcpKinematics`, :class:`VirtualEnvironment`,
 :class:`DesiredPoseIntegrator`, :class:`CartesianImpedanceController`,
 :class:`MomentumObserver`, :class:`CollisionDetector`), called from one LeafSystem: the arm's
-kinematics and dynamics are computed once per step, each law is evaluated once per step, and
-the ~40 Drake binding calls and Python callbacks of six systems wired by a diagram shrink to a
-handful. The modular systems stay for tests and per-law ``Linearize``.
+kinematics and dynamics are computed once per step (not five times), each law is evaluated
+once per step, and the Drake binding calls and Python callbacks of six systems wired by a
+diagram (each 5–10 µs inside a simulation) shrink to about thirty calls and four callbacks.
+The modular systems stay for tests and per-law ``Linearize``.
 """
 
 import dataclasses

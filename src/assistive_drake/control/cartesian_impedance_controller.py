@@ -90,7 +90,7 @@ def limit_torque(tau, limits):
     tau = np.asarray(tau)
     if tau.dtype != object:
         u = np.clip(tau, -limits, limits)
-        return u, bool(np.any(np.abs(tau) > limits))
+        return u, bool((np.abs(tau) > limits).any())
     # t·0 ± lim keeps the scalar type (AutoDiffXd) of a clipped entry.
     u = np.array([t * 0.0 + lim if t > lim else (t * 0.0 - lim if t < -lim else t)
                   for t, lim in zip(tau, limits)])

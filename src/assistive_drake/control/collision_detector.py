@@ -62,8 +62,8 @@ def detector_step(state, tau_ext, J_WT, threshold, collision_factor, release_rat
     """
     tau = np.asarray(tau_ext)
     values = scalar_values(tau)
-    finite = bool(np.all(np.isfinite(values)))
-    rho = float(np.max(np.abs(values) / threshold)) if finite else 0.0
+    finite = bool(np.isfinite(values).all())
+    rho = float((np.abs(values) / threshold).max()) if finite else 0.0
     level = _value(state[0])
     if not finite:  # a faulty torque estimate: stop (not retract: no direction)
         level = max(level, CONTACT)

@@ -9,7 +9,7 @@ from pydrake.math import sqrt
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from .robot_model import quaternion_error, quaternion_exp, quaternion_multiply, scalar_values
+from .robot_model import _scalars, quaternion_error, quaternion_exp, quaternion_multiply
 
 __all__ = ["DesiredPoseIntegrator", "DesiredPoseIntegrator_", "DesiredPoseIntegratorParams",
            "desired_pose_initial_state", "desired_pose_step"]
@@ -49,10 +49,6 @@ def _value(x) -> float:
     return x.value() if isinstance(x, AutoDiffXd) else float(x)
 
 
-def _norm(v):
-    return sqrt(v @ v)
-
-
 STATE_SIZE = 13
 """[X_WT_desired (7), rejected count, reflex latched (0/1), retracted distance,
 blocked direction (3)]."""
@@ -80,31 +76,33 @@ def desired_pose_step(state, X_WT, V_WT_commanded, f_V, collision,
     Returns:
         The next state (any scalar type: float or AutoDiffXd as the inputs).
     """
+    # Written on lists of Python scalars (floats, or AutoDiffXd): on 3-vectors each numpy
+    # call costs more than the arithmetic it does.
     dt = p.period
-    state = np.array(state)  # a copy: the book-keeping below writes into it
+    state = _scalars(state)
     book = state[7:]
-    pose = np.asarray(X_WT)
+    pose = _scalars(X_WT)
     q, x = pose[:4], pose[4:7]
     q_d, p_d = state[:4], state[4:7]
-    command = np.asarray(V_WT_commanded)
-    values = scalar_values(command)
-    w_abs2, v_abs2 = float(values[:3] @ values[:3]), float(values[3:] @ values[3:])
+    command = _scalars(V_WT_commanded)
+    values = [_value(c) for c in command]
+    w_abs2, v_abs2 = _dot(values[:3], values[:3]), _dot(values[3:], values[3:])
     if (not (math.isfinite(w_abs2) and math.isfinite(v_abs2))
             or v_abs2 > p.max_command ** 2 or w_abs2 > p.max_angular_command ** 2):
         # Never integrated: a fresh zero (NaN·0 is NaN, and no derivatives).
-        command = (np.array([AutoDiffXd(0.0) for _ in range(6)]) if command.dtype == object
-                   else np.zeros(6))
+        command = [0.0] * 6
         w_abs2 = v_abs2 = 0.0
         book[0] += 1.0
     w, v = command[:3], command[3:]
     if v_abs2 > p.speed_limit ** 2:
-        v = v * (p.speed_limit / _norm(v))
+        v = _scale(v, p.speed_limit / _sqrt(_dot(v, v)))
     if w_abs2 > p.angular_speed_limit ** 2:
-        w = w * (p.angular_speed_limit / _norm(w))
-    v, w = p.gain * v, p.gain * w
+        w = _scale(w, p.angular_speed_limit / _sqrt(_dot(w, w)))
+    v, w = _scale(v, p.gain), _scale(w, p.gain)
 
+    collision = _scalars(collision)
     level = _value(collision[0])
-    direction = np.asarray(collision[1:4])
+    direction = collision[1:4]
     blocked = book[3:6]
     if level >= 1.0:
         if book[1] == 0.0:  # onset: stop where the arm is
@@ -112,39 +110,60 @@ def desired_pose_step(state, X_WT, V_WT_commanded, f_V, collision,
             book[1] = 1.0
         book[3:6] = blocked = direction
         if level >= 2.0:
-            w = w * 0.0
+            w = _scale(w, 0.0)
             if book[2] < p.retract_distance:
-                v = direction * p.retract_speed
+                v = _scale(direction, p.retract_speed)
                 book[2] += p.retract_speed * dt
             else:
-                v = v * 0.0
+                v = _scale(v, 0.0)
     else:
         book[1] = book[2] = 0.0
-    if level < 2.0 and _value(blocked @ blocked) > 0.0:
+    if level < 2.0 and _value(_dot(blocked, blocked)) > 0.0:
         # After a contact, commands into it stay blocked until the user moves away.
         # (The whole command: removing only its component along the estimated
         # direction would let an estimate a few degrees off creep into the contact.)
-        if _value(v @ blocked) < 0.0:
-            v, w = v * 0.0, w * 0.0
-        elif level < 1.0 and _value(v @ blocked) > 0.0:
-            book[3:6] = blocked * 0.0
+        if _value(_dot(v, blocked)) < 0.0:
+            v, w = _scale(v, 0.0), _scale(w, 0.0)
+        elif level < 1.0 and _value(_dot(v, blocked)) > 0.0:
+            book[3:6] = _scale(blocked, 0.0)
 
-    f_V = np.asarray(f_V)
-    if _value(f_V @ f_V) > 0.0 and _value(f_V @ v) < 0.0:  # eq. (6)
-        n = f_V / _norm(f_V)
-        v = v - (v @ n) * n
+    f_V = _scalars(f_V)
+    f2 = _dot(f_V, f_V)
+    if _value(f2) > 0.0 and _value(_dot(f_V, v)) < 0.0:  # eq. (6)
+        n = _scale(f_V, 1.0 / _sqrt(f2))
+        v = _sub(v, _scale(n, _dot(v, n)))
 
-    p_d = p_d + v * dt
-    q_d = quaternion_multiply(quaternion_exp(w * dt), q_d)
-    offset = p_d - x
-    if _value(offset @ offset) > p.max_offset ** 2:
-        p_d = x + offset * (p.max_offset / _norm(offset))
-    e = quaternion_error(q_d, q)
-    if _value(e @ e) > p.max_angle_offset ** 2:
-        q_d = quaternion_multiply(quaternion_exp(e * (p.max_angle_offset / _norm(e))), q)
+    p_d = [a + b * dt for a, b in zip(p_d, v)]
+    q_d = quaternion_multiply(quaternion_exp(_scale(w, dt)), q_d).tolist()
+    offset = _sub(p_d, x)
+    d2 = _dot(offset, offset)
+    if _value(d2) > p.max_offset ** 2:
+        p_d = [a + b * (p.max_offset / _sqrt(d2)) for a, b in zip(x, offset)]
+    e = quaternion_error(q_d, q).tolist()
+    e2 = _dot(e, e)
+    if _value(e2) > p.max_angle_offset ** 2:
+        q_d = quaternion_multiply(quaternion_exp(_scale(e, p.max_angle_offset / _sqrt(e2))),
+                                  q).tolist()
+    norm = _sqrt(_dot(q_d, q_d) + q_d[3] * q_d[3])  # _dot takes three
     if _value(q_d[0]) < 0:
-        q_d = -q_d
-    return np.concatenate([q_d / _norm(q_d), p_d, book])
+        norm = -norm
+    return np.array([c / norm for c in q_d] + p_d + book)
+
+
+def _dot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _scale(a, k):
+    return [a[0] * k, a[1] * k, a[2] * k]
+
+
+def _sub(a, b):
+    return [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+
+
+def _sqrt(x):
+    return math.sqrt(x) if isinstance(x, float) else sqrt(x)
 
 
 @TemplateSystem.define("DesiredPoseIntegrator_", T_list=[float, AutoDiffXd])

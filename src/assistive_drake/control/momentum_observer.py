@@ -97,8 +97,8 @@ def MomentumObserver_(T):
             s_k = s_{k−1} + h (τ_m,k − B q̇_k + Cᵀq̇_k − g(q_k) + r_{k−1}),   r_k = K_O (p_k − s_k)
 
         The first update after initialization only starts it: s_0 = p_0, r_0 = 0 (there is
-        no period before it to integrate). Cᵀq̇ = Ṁq̇ − Cq̇, with Ṁq̇ from a central
-        difference of M along q̇. The output is the state r (1 kHz).
+        no period before it to integrate). Cᵀq̇ = Ṁq̇ − Cq̇, with Ṁq̇ from a difference of M along
+        q̇ (:meth:`RobotModel.mass_matrix_rate_times_v`). The output is the state r (1 kHz).
 
         ``actuation`` must be the torque the joints actually received over the period that
         just ended: connect the plant's ``get_net_actuation_output_port(arm)`` (a discrete
@@ -124,7 +124,8 @@ def MomentumObserver_(T):
             self._state = self.DeclareVectorInputPort(name="estimated_state", size=2 * n)
             self._actuation = self.DeclareVectorInputPort(name="actuation", size=n)
             self._payload = self.DeclareVectorInputPort(name="payload_kg", size=1)
-            self._index = self.DeclareDiscreteState(num_state_variables=2 * n + 1)  # [s; r; started]
+            # [s; r; started]: one group (Linearize needs that).
+            self._index = self.DeclareDiscreteState(num_state_variables=2 * n + 1)
             self._external = self.DeclareVectorOutputPort(
                 name="external_torque", size=n, calc=self._calc_external,
                 prerequisites_of_calc={self.xd_ticket()})

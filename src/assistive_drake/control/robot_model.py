@@ -39,6 +39,28 @@ def pose_from_vector(x, T=float):
     return RigidTransform_[T](quaternion, x[4:7])
 
 
+def _scalars(a) -> list:
+    """The entries of a vector as Python scalars: floats on the float path (arithmetic on
+    Python floats is several times faster than on numpy scalars), AutoDiffXd otherwise."""
+    return a.tolist() if isinstance(a, np.ndarray) else list(a)
+
+
+def _sqrt(x):
+    return math.sqrt(x) if isinstance(x, float) else sqrt(x)
+
+
+def _atan2(y, x):
+    return math.atan2(y, x) if isinstance(y, float) and isinstance(x, float) else atan2(y, x)
+
+
+def _cos(x):
+    return math.cos(x) if isinstance(x, float) else cos(x)
+
+
+def _sin(x):
+    return math.sin(x) if isinstance(x, float) else sin(x)
+
+
 def rotation_vector(wxyz) -> np.ndarray:
     """The rotation vector θ·axis of a unit quaternion, smooth through θ = 0.
 
@@ -46,20 +68,22 @@ def rotation_vector(wxyz) -> np.ndarray:
     form ``2·v/w`` has the right value and the right derivative (both are needed by
     ``Linearize`` at a rest pose).
     """
-    w, v = wxyz[0], np.asarray(wxyz[1:])
+    w, x, y, z = _scalars(wxyz)
     if _value(w) < 0:  # q and -q are the same rotation: take the short way
-        w, v = -w, -v
-    s2 = v @ v
+        w, x, y, z = -w, -x, -y, -z
+    s2 = x * x + y * y + z * z
     if _value(s2) < 1e-18:
-        return 2.0 * v / w
-    s = sqrt(s2)
-    return (2.0 * atan2(s, w) / s) * v
+        k = 2.0 / w
+    else:
+        s = _sqrt(s2)
+        k = 2.0 * _atan2(s, w) / s
+    return np.array([k * x, k * y, k * z])
 
 
 def quaternion_multiply(a, b) -> np.ndarray:
     """Hamilton product a ⊗ b of [w, x, y, z] quaternions (any scalar type)."""
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
+    aw, ax, ay, az = _scalars(a)
+    bw, bx, by, bz = _scalars(b)
     # Written out: np.cross costs ~0.1 ms per call on 3-vectors, too much at 1 kHz.
     return np.array([aw * bw - ax * bx - ay * by - az * bz,
                      aw * bx + ax * bw + ay * bz - az * by,
@@ -69,18 +93,19 @@ def quaternion_multiply(a, b) -> np.ndarray:
 
 def quaternion_exp(rotvec) -> np.ndarray:
     """The unit quaternion of the rotation vector θ·axis, smooth through θ = 0."""
-    rotvec = np.asarray(rotvec)
-    t2 = rotvec @ rotvec
+    x, y, z = _scalars(rotvec)
+    t2 = x * x + y * y + z * z
     if _value(t2) < 1e-18:
-        return np.concatenate([[1.0 - t2 / 8.0], 0.5 * rotvec])
-    t = sqrt(t2)
-    return np.concatenate([[cos(t / 2)], (sin(t / 2) / t) * rotvec])
+        return np.array([1.0 - t2 / 8.0, 0.5 * x, 0.5 * y, 0.5 * z])
+    t = _sqrt(t2)
+    k = _sin(t / 2) / t
+    return np.array([_cos(t / 2), k * x, k * y, k * z])
 
 
 def quaternion_error(q_desired, q) -> np.ndarray:
     """Rotation vector (world frame) that turns q into q_desired: log(q_d ⊗ q*)."""
-    conjugate = np.concatenate([[q[0]], -np.asarray(q[1:])])
-    return rotation_vector(quaternion_multiply(q_desired, conjugate))
+    w, x, y, z = _scalars(q)
+    return rotation_vector(quaternion_multiply(q_desired, [w, -x, -y, -z]))
 
 
 def rotation_error(R_desired, R) -> np.ndarray:
@@ -94,9 +119,8 @@ def quaternion_from_rotation_matrix(R) -> np.ndarray:
     Shepperd's method, the largest of w, x, y, z first (as Drake's ``ToQuaternion``); one
     array in, no binding call (``X.rotation().ToQuaternion().wxyz()`` is three).
     """
-    r00, r01, r02 = R[0][0], R[0][1], R[0][2]
-    r10, r11, r12 = R[1][0], R[1][1], R[1][2]
-    r20, r21, r22 = R[2][0], R[2][1], R[2][2]
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = (
+        R.tolist() if isinstance(R, np.ndarray) else R)
     trace = r00 + r11 + r22
     t, a, b, c = _value(trace), _value(r00), _value(r11), _value(r22)
     if t >= a and t >= b and t >= c:
@@ -118,10 +142,6 @@ def quaternion_from_rotation_matrix(R) -> np.ndarray:
     if _value(q[0]) < 0.0:
         q = [-e for e in q]
     return np.array(q)
-
-
-def _sqrt(x):
-    return math.sqrt(x) if isinstance(x, float) else sqrt(x)
 
 
 def _value(x) -> float:
@@ -162,7 +182,7 @@ class RobotKinematics(typing.NamedTuple):
     Cv: typing.Optional[np.ndarray] = None
     """C(q, q̇) q̇."""
     Mdot_v: typing.Optional[np.ndarray] = None
-    """Ṁ(q, q̇) q̇, a central difference of M along q̇ (for the observer's Cᵀq̇ = Ṁq̇ − Cq̇)."""
+    """Ṁ(q, q̇) q̇, a difference of M along q̇ (for the observer's Cᵀq̇ = Ṁq̇ − Cq̇)."""
     J_elbow: typing.Optional[np.ndarray] = None
     """3×nv translational Jacobian of the elbow frame's origin."""
     p_elbow: typing.Optional[np.ndarray] = None
@@ -241,17 +261,15 @@ class RobotModel:
         return self.Bt @ tau
 
     MDOT_EPS = 1e-6
-    """Step of the central difference of M along q̇ (Ṁq̇)."""
+    """Step of the difference of M along q̇ (Ṁq̇)."""
 
-    def mass_matrix_rate_times_v(self, q, v) -> np.ndarray:
-        """Ṁ(q, q̇) q̇ ≈ (M(q + εq̇) − M(q − εq̇)) q̇ / 2ε; leaves the context at q − εq̇."""
+    def mass_matrix_rate_times_v(self, q, v, M) -> np.ndarray:
+        """Ṁ(q, q̇) q̇ ≈ (M(q + εq̇) − M(q)) q̇ / ε, given M = M(q); leaves the context at
+        q + εq̇. (One-sided: one mass matrix less per step; its truncation error,
+        ~ε|q̇|²|∂²M|, is below 1e-6 N·m at arm speeds.)"""
         eps = self.MDOT_EPS
-        plant, context = self.plant, self.context
-        plant.SetPositions(context, q + eps * v)
-        M_plus = plant.CalcMassMatrix(context)
-        plant.SetPositions(context, q - eps * v)
-        M_minus = plant.CalcMassMatrix(context)
-        return (M_plus - M_minus) @ v / (2 * eps)
+        self.plant.SetPositions(self.context, q + eps * v)
+        return (self.plant.CalcMassMatrix(self.context) - M) @ v / eps
 
     def kinematics(self, x, payload_kg=None, *, dynamics: bool = False,
                    mass_rate: bool = False, elbow: bool = False) -> RobotKinematics:
@@ -282,5 +300,5 @@ class RobotModel:
             g = -plant.CalcGravityGeneralizedForces(context)
             Cv = plant.CalcBiasTerm(context)
         if mass_rate:
-            Mdot_v = self.mass_matrix_rate_times_v(q, v)
+            Mdot_v = self.mass_matrix_rate_times_v(q, v, M)
         return RobotKinematics(q, v, X[:, :3], X[:, 3], J, M, M_inv, g, Cv, Mdot_v, J_e, p_e)

@@ -137,27 +137,33 @@ def wall_forces(p_WT, J_v, v, walls: WallArrays):
         (generalized coordinates) and a 0/1 per wall that the TCP penetrates.
     """
     p_WT = np.asarray(p_WT)
-    xdot = J_v @ v
     m = len(walls.stiffness)
-    distance = [None] * m
-    normal = [None] * m
-    if len(walls.planes):
-        d = walls.normals @ p_WT - walls.offsets
-        for k, i in enumerate(walls.planes):
-            distance[i], normal[i] = d[k], walls.normals[k]
+    normals = [None] * m
+    if p_WT.dtype != object:  # float path: one matrix product for all the planes
+        distance = np.empty(m)
+        if len(walls.planes):
+            distance[walls.planes] = walls.normals @ p_WT - walls.offsets
+    else:
+        distance = np.empty(m, dtype=object)
+        if len(walls.planes):
+            distance[walls.planes] = list(walls.normals @ p_WT - walls.offsets)
+    for k, i in enumerate(walls.planes.tolist()):
+        normals[i] = walls.normals[k]
     for i, c, radius in walls.spheres:
         offset = p_WT - c
         dist = sqrt(offset @ offset)
         distance[i] = dist - radius
-        normal[i] = offset / dist if _value(dist) > 1e-9 else np.array([1.0, 0.0, 0.0])
-    values = scalar_values(np.array(distance, dtype=p_WT.dtype))
-    active = (values < 0.0).astype(float)
+        normals[i] = offset / dist if _value(dist) > 1e-9 else np.array([1.0, 0.0, 0.0])
+    inside = scalar_values(distance) < 0.0
+    active = inside.astype(float)
     f = p_WT * 0.0  # zeros of the scalar type
-    for i in np.flatnonzero(values < 0.0):
-        n = normal[i]
-        magnitude = walls.stiffness[i] * (-distance[i]) - walls.damping[i] * (xdot @ n)
-        if _value(magnitude) > 0.0:
-            f = f + magnitude * n
+    if inside.any():
+        xdot = J_v @ v
+        for i in np.flatnonzero(inside).tolist():
+            n = normals[i]
+            magnitude = walls.stiffness[i] * (-distance[i]) - walls.damping[i] * (xdot @ n)
+            if _value(magnitude) > 0.0:
+                f = f + magnitude * n
     return f, J_v.T @ f, active
 
 
