@@ -4,7 +4,8 @@ participant (open-loop center-out, then closed loop with error attenuation) and 
     assistive-drake calibrate --dims 2|3 [--out FILE|DIR] [--seed N]
 
 ``--out`` names the file (``.npz``, its folder must exist) or an existing folder (or one
-written with a trailing ``/``), in which the file is ``decoder_<dims>d.npz``. The file (``.npz``, see :mod:`assistive_drake.hmi.decoder_file`) holds A, H, W, Q, c, the bin
+written with a trailing ``/``), in which the file is ``decoder_<dims>d.npz``. The file
+(``.npz``, see :mod:`assistive_drake.hmi.decoder_file`) holds A, H, W, Q, c, the bin
 width, the LDA trigger, and as metadata the participant it was calibrated on, so a scenario
 can load both with :func:`assistive_drake.hmi.load_decoder`.
 """
