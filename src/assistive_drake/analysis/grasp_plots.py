@@ -1,9 +1,12 @@
 """Figures of grasp runs and of the grasp outcome against the hand's offset."""
 
+import dataclasses
+
 import numpy as np
 from matplotlib.figure import Figure
 
-__all__ = ["SITUATION_COLORS", "SITUATION_ORDER", "plot_grasp_run", "plot_offset_sweep"]
+__all__ = ["SITUATION_COLORS", "SITUATION_ORDER", "plot_grasp_log", "plot_grasp_run",
+           "plot_offset_sweep"]
 
 #: The four situations of Vogel et al. 2015, Fig. 4, in plotting order.
 SITUATION_ORDER = ("no_contact", "valid", "not_enclosed", "pushed_out")
@@ -123,3 +126,21 @@ def plot_offset_sweep(offsets_mm, check, truth, lift_slip_mm=None, axis_mm=None,
     axes[-1].set_xlabel("lateral offset of the bottle from the tcp, toward the four "
                         "fingers (mm)")
     return fig
+
+
+def plot_grasp_log(station, log, scenario) -> Figure:
+    """:func:`plot_grasp_run` of a grasp diagram's logs (a LogTrace with ``state``,
+    ``grasp_state``, ``force_angle``, ``force_error``)."""
+    from ..hand.grasp_truth import bottle_in_hand
+    plant = station.plant
+    scratch = plant.CreateDefaultContext()
+    q0 = plant.GetJointByName(f"{_FINGERS[0]}_abduction", station.hand).position_start()
+    x = log.trace("state")
+    bottle = np.array([bottle_in_hand(station, scratch, x[:, k]).translation()
+                       for k in range(x.shape[1])]).T.reshape(3, -1)
+    return plot_grasp_run(log.times, x[q0:q0 + 3 * len(_FINGERS)], bottle, log.times,
+                          log.trace("grasp_state")[0], log.trace("force_angle"),
+                          log.trace("force_error"), scenario.script,
+                          title=f"{scenario.name}: placement "
+                                f"{dataclasses.asdict(scenario.placement)}, "
+                                f"{scenario.bottle.fill} bottle")
