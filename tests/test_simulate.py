@@ -1,35 +1,56 @@
-"""Simulation: progress, metrics, and the self-contained HTML replay."""
+"""Simulation: progress, metrics, the self-contained HTML replay, and runs reproducible bit
+for bit (from the scenario's seed, and when the same built diagram runs twice)."""
 
 import base64
+import dataclasses
 import re
+import time
 
+import numpy as np
 import pytest
 from pydrake.geometry import Meshcat
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
 
 from assistive_drake.build import build_diagram
+from assistive_drake.drivers import HandDriver
+from assistive_drake.drivers.hand import HandCascadeParams
+from assistive_drake.hand import HandMode
+from assistive_drake.parts import finish
 from assistive_drake.simulate import simulate, write_html, write_metrics
+from assistive_drake.station import add_station
+
+#: Metrics that time the run, so differ between identical runs.
+TIMING = ("wall_time_s", "realtime_factor", "build_time_s")
 
 
 @pytest.fixture(scope="module")
 def recorded_run(drinking, tmp_path_factory):
     meshcat = Meshcat()
     built = build_diagram(drinking, meshcat)
+    start = time.perf_counter()
     result = simulate(built, 0.3, progress=False)
+    elapsed = time.perf_counter() - start
     html = write_html(built, tmp_path_factory.mktemp("replay") / "replay.html")
-    return built, result, html
+    return built, result, html, elapsed
 
 
 def test_metrics(recorded_run):
-    _, result, _ = recorded_run
+    built, result, _, elapsed = recorded_run
     m = result.metrics
     assert m["sim_time_s"] == pytest.approx(0.3)
-    assert m["wall_time_s"] > 0
-    assert m["realtime_factor"] == pytest.approx(m["sim_time_s"] / m["wall_time_s"])
+    assert m["sim_time_s"] == result.simulator.get_context().get_time()
+    # The loop's own wall time: inside the call's, in seconds (not ms, not the build).
+    assert 0 < m["wall_time_s"] <= elapsed
+    assert m["realtime_factor"] == m["sim_time_s"] / m["wall_time_s"]
+    assert m["build_time_s"] == built.build_time_s
+    assert m["seed"] == built.scenario.simulation.seed
+    assert m["time_step_s"] == built.scenario.plant_config.time_step
     assert m["bottle_mass_kg"] == pytest.approx(0.30)
 
 
 def test_html_is_self_contained_and_animated(recorded_run):
-    _, _, html = recorded_run
+    _, _, html, _ = recorded_run
     text = html.read_text()
     assert text.lstrip().lower().startswith("<!doctype html") or "<html" in text[:500].lower()
     # No network needed to open it: no external scripts, styles or fetches.
@@ -52,11 +73,76 @@ def test_bottle_rests_and_arm_holds_for_two_seconds(drinking):
     assert m["tcp_drift_m"] < 5e-3
 
 
-def test_run_is_reproducible(drinking):
-    a = simulate(build_diagram(drinking), 0.2, progress=False, record=False).metrics
-    b = simulate(build_diagram(drinking), 0.2, progress=False, record=False).metrics
-    for key in ("tcp_drift_m", "bottle_displacement_m", "arm_joint_drift_max_rad"):
-        assert a[key] == b[key]
+def _state(context) -> np.ndarray:
+    """Every number of a context's state: continuous, then each discrete group."""
+    return np.concatenate(
+        [context.get_continuous_state_vector().CopyToVector()]
+        + [context.get_discrete_state(i).CopyToVector()
+           for i in range(context.num_discrete_state_groups())])
+
+
+def _noisy_hand(drinking, seed: int):
+    """The drinking scene with the hand on its finger cascade, whose joint torque sensors add
+    white noise drawn from the scenario's seed, holding the hand open (composed from the
+    station alone: the drinking diagram itself draws no random numbers)."""
+    scenario = dataclasses.replace(
+        drinking, name="noisy_hand",
+        drivers=dataclasses.replace(drinking.drivers, hand=HandDriver(
+            model_instance="hand5", cascade=HandCascadeParams())),
+        simulation=dataclasses.replace(drinking.simulation, seed=seed))
+    assert scenario.drivers.hand.cascade.sensor.noise_std > 0
+    builder = DiagramBuilder()
+    station = add_station(builder, scenario)
+    command = builder.AddNamedSystem("hand_command",
+                                     ConstantVectorSource([float(HandMode.OPEN), 0.0]))
+    builder.Connect(command.get_output_port(), station.input("hand.command"))
+    return finish(builder, station)
+
+
+def _run(built):
+    result = simulate(built, 0.1, progress=False, record=False)
+    metrics = {k: v for k, v in result.metrics.items() if k not in TIMING}
+    return metrics, _state(result.simulator.get_context())
+
+
+@pytest.mark.slow
+def test_run_is_reproducible_bit_for_bit_from_its_seed(drinking):
+    """A diagram that draws random numbers: the same seed gives the same run to the last bit
+    (in a fresh build, and when the same built diagram runs again), another seed another
+    run — so the seed is what the noise is drawn from."""
+    built = _noisy_hand(drinking, seed=7)
+    metrics, state = _run(built)
+    again = _run(built)
+    rebuilt = _run(_noisy_hand(drinking, seed=7))
+    other = _run(_noisy_hand(drinking, seed=8))
+    for run in (again, rebuilt):
+        assert run[0] == metrics
+        assert np.array_equal(run[1], state)
+    assert other[0]["seed"] == 8
+    assert not np.array_equal(other[1], state)
+    hand = built.station.plant.num_multibody_states(built.station.hand)
+    assert hand > 0 and np.all(np.isfinite(other[1]))
+
+
+@pytest.mark.parametrize("name,duration,keys", [
+    ("drinking", 0.2, {"tcp_drift_m", "bottle_displacement_m", "bottle_mass_kg"}),
+    pytest.param("reach", 0.5, {"tracking_rmse_m", "max_wall_penetration_m",
+                                "peak_contact_force_N"}, marks=pytest.mark.slow),
+])
+def test_same_built_diagram_twice_gives_identical_metrics(name, duration, keys):
+    """Nothing of a run is kept on the Python objects (reach: the control kernel's integrator,
+    observer and detector, its cache entries): a second simulate() of the same BuiltDiagram
+    starts from its default context and ends where the first did."""
+    from assistive_drake.scenario import load_scenario
+    built = build_diagram(load_scenario(name))
+    first = simulate(built, duration, progress=False, record=False)
+    second = simulate(built, duration, progress=False, record=False)
+    a = {k: v for k, v in first.metrics.items() if k not in TIMING}
+    b = {k: v for k, v in second.metrics.items() if k not in TIMING}
+    assert keys <= set(a)
+    assert a == b
+    assert np.array_equal(_state(first.simulator.get_context()),
+                          _state(second.simulator.get_context()))
 
 
 def test_bad_duration(drinking):
