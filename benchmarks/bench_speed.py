@@ -8,8 +8,11 @@ interleaved, ``--repeats`` times each; the median is reported. Then one cProfile
 the µs per simulated millisecond of each of our modules (the rest is Drake: plant, events,
 bindings). One JSON line per figure.
 
-    python benchmarks/bench_speed.py [--scenarios reach grasp drinking] [--duration 3]
-                                     [--repeats 3] [--no-profile]
+    python benchmarks/bench_speed.py [--scenarios reach grasp drinking drinking_hot_path]
+                                     [--duration 3] [--repeats 3] [--no-profile]
+
+``drinking_hot_path`` (``drinking_hot_path.py``) is the drinking trial's 1 kHz path composed
+from parts — kernel, hand cascade, simulated BCI — until the planner lands.
 """
 
 import argparse
