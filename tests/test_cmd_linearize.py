@@ -222,11 +222,15 @@ def test_pole_modes_table_and_map():
     dead_beat = modes[-1]  # z = 0: s = −∞
     assert dead_beat.z == 0 and np.isnan(dead_beat.natural_frequency_hz)
     assert "-inf" in table[-1]
-    figure = plot_poles([0.5, 0.9 + 0.1j, 0.9 - 0.1j, 1.2], dt)
+    figure = plot_poles([0.5, 0.9 + 0.1j, 0.9 - 0.1j, 1.2, 1.0, 0.0], dt)
     z_plane, s_plane = figure.axes
     assert z_plane.get_title() == "z-plane (dt = 0.001 s)"
-    assert z_plane.get_lines()[0].get_label() == "unit circle"
-    assert {line.get_label() for line in z_plane.get_lines()} >= {"|z| < 1", "|z| ≥ 1"}
+    lines = {line.get_label(): line for line in z_plane.get_lines()}
+    assert list(lines) == ["unit circle", "stable", "integrator", "unstable"]
+    assert sorted(lines["stable"].get_xdata()) == pytest.approx([0.0, 0.5, 0.9, 0.9])
+    assert list(lines["unstable"].get_xdata()) == [1.2]
+    # s = ln(z)/dt: the dead-beat pole has none.
+    assert sum(len(line.get_xdata()) for line in s_plane.get_lines()[2:]) == 5
 
 
 def _kernel_reference(params=None):

@@ -15,7 +15,7 @@ import dataclasses
 import numpy as np
 from matplotlib.figure import Figure
 
-__all__ = ["INTEGRATOR_TOLERANCE", "PoleMode", "format_pole_table", "plot_poles", "pole_modes"]
+__all__ = ["DEADBEAT_TOLERANCE", "INTEGRATOR_TOLERANCE", "PoleMode", "format_pole_table", "plot_poles", "pole_modes"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -46,19 +46,22 @@ class PoleMode:
 
 #: |s| below this (1/s; a time constant over a day) is an integrator: f_n = 0, no ζ.
 INTEGRATOR_TOLERANCE = 1e-5
+#: |z| below this is a dead-beat pole z = 0 (what is left of it after rounding).
+DEADBEAT_TOLERANCE = 1e-9
 
 
 def pole_modes(poles, period: float = 0.0) -> list[PoleMode]:
     """Modes of ``poles`` (z if ``period`` > 0, else s), sorted by natural frequency, then by
     the imaginary part (so conjugate pairs sit together, negative part first). A pole with
-    |s| < :data:`INTEGRATOR_TOLERANCE` counts as an integrator (f_n = 0, ζ undefined): it
-    hides the rounding of a numerical linearisation."""
+    |s| < :data:`INTEGRATOR_TOLERANCE` counts as an integrator (f_n = 0, ζ undefined), one
+    with |z| < :data:`DEADBEAT_TOLERANCE` as dead-beat (s = −∞): they hide the rounding of a
+    numerical linearisation."""
     poles = np.asarray(poles, dtype=complex).ravel()
     modes = []
     for p in poles:
         if period > 0:
             z = complex(p)
-            if abs(z) == 0.0:
+            if abs(z) < DEADBEAT_TOLERANCE:
                 modes.append(PoleMode(s=complex(-np.inf, 0.0), z=z,
                                       natural_frequency_hz=float("nan"),
                                       damping_ratio=float("nan")))
@@ -110,47 +113,49 @@ def format_pole_table(modes: list[PoleMode], period: float = 0.0) -> str:
 def plot_poles(poles, period: float = 0.0, title: str = "") -> Figure:
     """Pole map. Discrete (``period`` > 0): the z-plane with the unit circle, beside it the
     equivalent continuous poles s = ln(z)/dt (dead-beat poles z = 0 left out there).
-    Continuous: the s-plane."""
-    poles = np.asarray(poles, dtype=complex).ravel()
+    Continuous: the s-plane. Stable poles blue, integrators grey, unstable red (as
+    :func:`pole_modes` classes them)."""
+    modes = pole_modes(poles, period)
     discrete = period > 0
     fig = Figure(figsize=(11, 5) if discrete else (6, 5), layout="constrained")
     axes = fig.subplots(1, 2) if discrete else [fig.subplots(1, 1)]
+    classes = (("stable", "tab:blue", lambda m: m.stable),
+               ("integrator", "0.35", lambda m: m.integrator),
+               ("unstable", "tab:red", lambda m: not m.stable and not m.integrator))
     if discrete:
         ax = axes[0]
         theta = np.linspace(0, 2 * np.pi, 400)
-        ax.plot(np.cos(theta), np.sin(theta), color="0.5", lw=1, label="unit circle")
-        stable = np.abs(poles) < 1
-        ax.plot(poles.real[stable], poles.imag[stable], "x", color="tab:blue", ms=7,
-                label="|z| < 1")
-        if (~stable).any():
-            ax.plot(poles.real[~stable], poles.imag[~stable], "x", color="tab:red", ms=8,
-                    label="|z| ≥ 1")
+        ax.plot(np.cos(theta), np.sin(theta), color="0.6", lw=1, label="unit circle")
+        for label, color, member in classes:
+            z = np.array([m.z for m in modes if member(m)], dtype=complex)
+            if z.size:
+                ax.plot(z.real, z.imag, "x", color=color, ms=7, label=label)
+        r = max(1.1, 1.05 * max((abs(m.z) for m in modes), default=0.0))
         ax.set_aspect("equal")
-        r = max(1.1, 1.05 * float(np.max(np.abs(poles), initial=0.0)))
         ax.set_xlim(-r, r)
         ax.set_ylim(-r, r)
         ax.set_xlabel("Re z")
         ax.set_ylabel("Im z")
         ax.set_title(f"z-plane (dt = {period:g} s)")
         ax.legend(loc="lower left", fontsize="small")
-        nonzero = poles[np.abs(poles) > 0]
-        s = np.log(nonzero) / period
         ax_s = axes[1]
         ax_s.set_title("equivalent continuous poles s = ln(z)/dt")
     else:
-        s = poles
         ax_s = axes[0]
         ax_s.set_title("s-plane")
-    ax_s.axvline(0.0, color="0.5", lw=1)
+    ax_s.axvline(0.0, color="0.6", lw=1)
     ax_s.axhline(0.0, color="0.8", lw=0.8)
-    stable = s.real < 0
-    ax_s.plot(s.real[stable], s.imag[stable] / (2 * np.pi), "x", color="tab:blue", ms=7)
-    if (~stable).any():
-        ax_s.plot(s.real[~stable], s.imag[~stable] / (2 * np.pi), "x", color="tab:red", ms=8)
-    if s.size and np.any(s.real < 0):
+    finite = [m for m in modes if np.isfinite(m.s.real)]
+    for label, color, member in classes:
+        s = np.array([m.s for m in finite if member(m)], dtype=complex)
+        if s.size:
+            ax_s.plot(s.real, s.imag / (2 * np.pi), "x", color=color, ms=7, label=label)
+    if any(m.s.real < -1.0 for m in finite):
         ax_s.set_xscale("symlog", linthresh=1.0)
     ax_s.set_xlabel("Re s [1/s]")
     ax_s.set_ylabel("Im s / 2π [Hz]")
+    if not discrete and finite:
+        ax_s.legend(loc="lower left", fontsize="small")
     for ax in axes:
         ax.grid(True, alpha=0.3)
     if title:

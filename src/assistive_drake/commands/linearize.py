@@ -224,7 +224,7 @@ def _set_state(context, x) -> None:
 # --- linearisation --------------------------------------------------------------------------
 
 def linearize(system, context, *, name: str | None = None, method: str = "autodiff",
-              fd_step: float = 1e-6) -> Linearization:
+              fd_step: float = 1e-6, _convertible: bool = False) -> Linearization:
     """Linearises ``system`` about ``context`` (its own context: every connected or required
     input fixed), with no inputs and no outputs.
 
@@ -240,7 +240,7 @@ def linearize(system, context, *, name: str | None = None, method: str = "autodi
         raise ValueError(f"method must be 'autodiff' or 'fd', got {method!r}")
     layout = _state_layout(system, context)
     notes = []
-    if method == "autodiff":
+    if method == "autodiff" and not _convertible:
         blockers = _autodiff_blockers(system)
         if blockers:
             raise LinearizeError(
@@ -293,7 +293,7 @@ def linearize(system, context, *, name: str | None = None, method: str = "autodi
         A, drift = _period_map_autodiff(system, context, period, name)
         label = "AutoDiffXd period map"
     else:
-        A, drift = _period_map_fd(system, context, period, fd_step)
+        A, drift = _period_map_fd(system, context, period, fd_step, name)
         label = "finite-difference period map"
     return Linearization(name, A, period, label, float(context.get_time()), layout, drift,
                          notes)
@@ -340,7 +340,7 @@ def _period_map_autodiff(system, context, period: float, name: str):
     return A, ExtractValue(x1).ravel() - x0
 
 
-def _period_map_fd(system, context, period: float, step: float):
+def _period_map_fd(system, context, period: float, step: float, name: str):
     from pydrake.systems.analysis import InitializeParams, Simulator
 
     base = context.Clone()
@@ -352,8 +352,11 @@ def _period_map_fd(system, context, period: float, step: float):
     def advance(x):
         work.SetTimeStateAndParametersFrom(base)
         _set_state(work, x)
-        simulator.Initialize(params)
-        simulator.AdvanceTo(t1)
+        try:
+            simulator.Initialize(params)
+            simulator.AdvanceTo(t1)
+        except _FAILURES as e:
+            raise LinearizeError(f"{name}: a step of it failed: {_one_line(e)}") from None
         return _get_state(work)
 
     x0 = _get_state(base)
@@ -382,7 +385,11 @@ def _continuous_jacobian(system, context, method: str, step: float, name: str):
 
     def f(x):
         work.SetContinuousState(x)
-        return system.EvalTimeDerivatives(work).CopyToVector()
+        try:
+            return system.EvalTimeDerivatives(work).CopyToVector()
+        except _FAILURES as e:
+            raise LinearizeError(f"{name}: its time derivatives failed: {_one_line(e)}") \
+                from None
 
     A = np.zeros((x0.size, x0.size))
     for i in range(x0.size):
@@ -477,7 +484,7 @@ def linearize_at(built, *, system: str | None = None, at: float = 0.0, method: s
                                 f"linearised by finite differences instead"] + notes
             return result
         try:
-            result = linearize(target, own, name=path, method="autodiff")
+            result = linearize(target, own, name=path, method="autodiff", _convertible=True)
         except _AutoDiffFailed as e:
             result = linearize(target, own, name=path, method="fd")
             notes.append(f"{e}: linearised by finite differences instead")
@@ -602,7 +609,8 @@ def _run(args) -> int:
         stem = "poles" if args.system is None else \
             "poles_" + args.system.replace("/", "_")
         out = Path("out") / scenario.name / f"{stem}.png"
+    what = "closed loop" if args.system is None else result.name
     figure = plot_poles(result.poles, result.period,
-                        title=f"{scenario.name}: {result.name} at t = {result.time:g} s")
+                        title=f"{scenario.name}: {what} at t = {result.time:g} s")
     print(f"wrote {save_figure(figure, out)}")
     return 0
