@@ -10,6 +10,8 @@ one with the range of offsets grasped validly; saves the figure (grasp outcome v
 """
 
 import argparse
+import copy
+import dataclasses
 import json
 from pathlib import Path
 
@@ -18,7 +20,9 @@ import numpy as np
 from assistive_drake import build_diagram, load_scenario
 from assistive_drake.analysis import save_figure
 from assistive_drake.analysis.grasp_plots import plot_offset_sweep
-from assistive_drake.scenarios.grasp import GraspPlacement, bottle_in_hand, run_placement
+from assistive_drake.hand.grasp_placement import GraspPlacement, run_placement
+from assistive_drake.hand.grasp_truth import bottle_in_hand
+from assistive_drake.scenarios.grasp import CONTACT_MODELS
 from assistive_drake.station import BOTTLE_HEIGHT_M
 
 
@@ -67,7 +71,7 @@ def main():
     parser.add_argument("--to", dest="stop", type=float, default=12.0, help="mm")
     parser.add_argument("--step", type=float, default=1.0, help="mm")
     parser.add_argument("--fill", default="half")
-    parser.add_argument("--contact", default=None, help="plant_config.contact_model")
+    parser.add_argument("--contact", choices=sorted(CONTACT_MODELS), default=None)
     parser.add_argument("--no-lift", action="store_true")
     parser.add_argument("--out", type=Path, default=Path("out/grasp_offset_sweep.png"))
     parser.add_argument("--replot", type=Path, default=None, metavar="LOG",
@@ -78,9 +82,11 @@ def main():
         return
 
     scenario = load_scenario("grasp")
+    config = copy.deepcopy(scenario.plant_config)
     if args.contact:
-        scenario.plant_config.contact_model = args.contact
-    scenario.recording.html = False
+        config.contact_model = CONTACT_MODELS[args.contact]
+    scenario = dataclasses.replace(scenario, plant_config=config, recording=dataclasses.replace(
+        scenario.recording, html=False))
     built = build_diagram(scenario)
     script = scenario.script
     offsets = np.arange(args.start, args.stop + 1e-9, args.step)
@@ -91,20 +97,17 @@ def main():
         lift_slip = float("nan")
         if run.check == "valid" and not args.no_lift:
             lifted = run_placement(built, placement, args.fill, until=script.end)
-            plant = built.station.plant
-            x0 = built.logs["state"].FindLog(lifted.context)
-            t = x0.sample_times()
-            k0 = int(np.searchsorted(t, script.check_time))
-            X0 = bottle_in_hand(built, x0.data()[:, k0])
-            X1 = bottle_in_hand(built, plant.GetPositionsAndVelocities(
-                plant.GetMyContextFromRoot(lifted.context)))
+            station = built.station
+            log = built.logs.read(lifted.context)
+            scratch = station.plant.CreateDefaultContext()
+            X0 = bottle_in_hand(station, scratch, log.at(script.check_time)["state"])
+            X1 = bottle_in_hand(station, station.plant.GetMyContextFromRoot(lifted.context))
             lift_slip = 1000 * float(np.linalg.norm(X1.translation() - X0.translation()))
         check.append(run.check)
         truth.append(run.truth.situation)
         slip.append(lift_slip)
-        plant = built.station.plant
-        X_TB = bottle_in_hand(built, plant.GetPositionsAndVelocities(
-            plant.GetMyContextFromRoot(run.context)))
+        X_TB = bottle_in_hand(built.station,
+                              built.station.plant.GetMyContextFromRoot(run.context))
         center = X_TB @ np.array([0.0, 0.0, BOTTLE_HEIGHT_M / 2])  # in the tcp frame
         upright = run.truth.tilt_deg < 30.0
         axis.append(1000 * center[1:] if upright else np.full(2, np.nan))

@@ -1,30 +1,19 @@
 """The grasp diagram: approach the 7.2 cm bottle at an offset, close the hand, check, lift.
 
-Scene: ``models/grasp.dmd.yaml`` — the drinking scene's table, arm7 with hand5 and the bottle.
-The station drives the arm with the control kernel (``drivers.arm.kernel``) and the hand with
-the finger cascade and the friction-cone grasp check (``drivers.hand.cascade``). Outside it: the
-script (``script:``) on ``arm.V_WT_commanded`` and ``hand.command``, and the payload
-(:class:`~assistive_drake.hand.GraspPayload`): once the check says VALID the bottle's mass
-ramps into ``arm.payload_kg``, so the impedance carries the bottle and the momentum observer
-expects its weight — the kernel's default contact thresholds stay (a 20 N push on the arm is
-still detected while lifting).
-
-The script, in time: the hand starts open, ``approach_distance`` behind the grasp pose, and
-moves straight in along its approach axis (world-horizontal, from the arm's base toward the
-bottle) at ``approach_speed``; after ``settle_time`` the hand closes (HandMode.GRASP);
-``check_delay`` later the grasp state is read (``metrics.grasp_state``); then the TCP rises
-``lift_height`` at ``lift_speed`` and holds ``hold_time``.
-
-The grasp pose and the arm's start posture (inverse kinematics, set as the arm joints' defaults
-before the station is finalized, so the kernel starts where the arm is) come from
-:mod:`assistive_drake.hand.grasp_placement`; the ground truth of the check
-(:func:`~assistive_drake.hand.grasp_truth.grasp_truth`) from the plant's contacts.
-
-Point contact with SAP is the default (``plant_config``; ≈ 3× cheaper than hydroelastic with
-the compliant phalanges and bottle); hydroelastic is the validation option (``--contact
-hydroelastic``), with a test that grasp state and lift slip agree. The impedance is stiffer
-than the reach scenario's (1500 N/m, 100 N·m/rad): at 800 N/m the TCP lags 35 mm behind the
-desired pose at 0.25 m/s and turns a few degrees, enough to touch the bottle with the thumb.
+Station (``models/grasp.dmd.yaml``: table, arm7 + hand5, bottle; ``drivers``: the arm's control
+kernel, the hand cascade with the friction-cone check) + the script on ``arm.V_WT_commanded``
+and ``hand.command`` + :class:`~assistive_drake.hand.GraspPayload`, which ramps the bottle's
+mass into ``arm.payload_kg`` once the check says VALID, so impedance and observer carry it and
+the kernel keeps its default contact thresholds. The script: the open hand starts
+``approach_distance`` behind the grasp pose and moves in along its (horizontal) approach axis;
+``settle_time`` later the hand closes; ``check_delay`` later the grasp state is read
+(``metrics.grasp_state``) and the TCP rises ``lift_height``, then holds ``hold_time``. The start
+posture (IK, :mod:`~assistive_drake.hand.grasp_placement`) is the arm joints' default, set
+before Finalize, so the kernel starts where the arm is; the check's ground truth
+(:mod:`~assistive_drake.hand.grasp_truth`) comes from the plant's contacts. Point contact with
+SAP by default (≈ 3× cheaper than hydroelastic); ``--contact hydroelastic`` validates. The
+impedance is stiffer than reach's (1500 N/m, 100 N·m/rad): at 800 N/m the TCP lags 35 mm at
+0.25 m/s and turns enough to touch the bottle with the thumb.
 """
 
 import copy
@@ -85,13 +74,11 @@ class GraspScript:
         return self.approach_distance / self.approach_speed
 
     @property
-    def close_time(self) -> float:
-        """When the grasp command is given."""
+    def close_time(self) -> float:  # the grasp command
         return self.approach_end + self.settle_time
 
     @property
-    def check_time(self) -> float:
-        """When the grasp state is read (and the lift starts)."""
+    def check_time(self) -> float:  # the grasp state is read, the lift starts
         return self.close_time + self.check_delay
 
     @property
