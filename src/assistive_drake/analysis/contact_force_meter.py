@@ -37,7 +37,7 @@ class ContactForceMeter(LeafSystem):
         self._inspector = scene_graph.model_inspector()
         self._results = self.DeclareAbstractInputPort(
             name="contact_results", model_value=AbstractValue.Make(ContactResults()))
-        self._index = self.DeclareDiscreteState(2)  # [force, peak force]
+        self._index = self.DeclareDiscreteState(num_state_variables=2)  # [force, peak force]
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period, offset_sec=0.0,
                                                 update=self._update)
         self._force = self.DeclareVectorOutputPort(
