@@ -138,6 +138,17 @@ def test_bad_scenario_values(tmp_path):
         assert "\n" not in str(info.value)
 
 
+def test_simulating_the_same_diagram_twice_gives_the_same_run():
+    """No state on Python objects: the noise of both sensors is drawn per sample from the
+    seed, so a second run of the same BuiltDiagram repeats the first bit for bit."""
+    built = build_diagram(load_scenario("slip"))
+    runs = [slip.run_data(built, simulate(built, 0.4, progress=False, record=False)
+                          .simulator.get_context()) for _ in range(2)]
+    for key in ("measured_force", "applied_force", "slip_velocity", "finger_command"):
+        np.testing.assert_array_equal(runs[0][key], runs[1][key])
+    assert np.std(runs[0]["measured_force"] - runs[0]["applied_force"]) > 0.005  # noisy
+
+
 def test_cli_run_writes_metrics_and_figure(tmp_path, capsys):
     assert main(["run", "slip", "--bottle", "full", "--controller", "fixed", "--duration",
                  "0.3", "--no-html", "--no-progress", "--out", str(tmp_path)]) == 0
