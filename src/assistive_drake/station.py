@@ -185,7 +185,8 @@ def make_station(scenario: Scenario, *,
                 builder.ConnectInput(prefix + name, other)
         for name, port in ports.outputs.items():
             builder.ExportOutput(port, prefix + name)
-    _export_plant(builder, plant, scene_graph)
+    driven = {station.roles[role] for role in station.drivers if role in station.roles}
+    _export_plant(builder, plant, scene_graph, driven)
     station.diagram = builder.Build()
     station.diagram.set_name("station")
     return station
@@ -202,7 +203,10 @@ def _mounted_on(plant: MultibodyPlant, arm: ModelInstanceIndex) -> ModelInstance
     return None
 
 
-def _export_plant(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph) -> None:
+def _export_plant(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph,
+                  driven: set) -> None:
+    """Exports the plant's ports; ``driven``: the instances a driver drives (however it
+    does: torques or, as the gripper's, PD set points), whose actuation is not offered."""
     builder.ExportOutput(plant.get_state_output_port(), "state")
     builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
     builder.ExportOutput(plant.get_body_spatial_velocities_output_port(),
@@ -221,7 +225,7 @@ def _export_plant(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph) -
         if plant.num_actuated_dofs(instance):
             builder.ExportOutput(plant.get_net_actuation_output_port(instance),
                                  f"{name}.net_actuation")
-            if not builder.IsConnectedOrExported(actuation):
+            if instance not in driven and not builder.IsConnectedOrExported(actuation):
                 builder.ExportInput(actuation, f"{name}.actuation")
     if not builder.IsConnectedOrExported(plant.get_applied_spatial_force_input_port()):
         builder.ExportInput(plant.get_applied_spatial_force_input_port(),
