@@ -6,7 +6,8 @@ Prints one JSON line per figure. Timings are only compared within one run (the m
 shared): quote ``wall_ratio_grasp_vs_plant`` and the ``hand_stack_us_per_step`` lines side by
 side. The hand stack is timed on a rig (hand5 on a fixed mount, the bottle welded at the tcp,
 a constant grasp command): settled 0.6 s, then timed against the same plant replaying the
-rig's settled actuation from the same state, interleaved, median of ``--repeats``. The
+rig's settled actuation from the same state, interleaved, median of ``--repeats`` (CPU time
+of the process, not wall time). The
 accuracy lines use the same distribution as the calibration of the check's defaults (half
 near the aligned pose, half across ±15 mm lateral, 0–90 mm depth, −10…+2 cm height, ±10° roll
 and pitch, all three fills).
@@ -100,9 +101,11 @@ def _rig(cascade):
 
 
 def _advance_us_per_step(simulator, seconds):
-    start = time.perf_counter()
+    """CPU time of this process per 1 ms step, µs (less sensitive than wall time to the
+    other processes of a shared machine)."""
+    start = time.process_time()
     simulator.AdvanceTo(simulator.get_context().get_time() + seconds)
-    return (time.perf_counter() - start) / seconds * 1e3  # µs per 1 ms step
+    return (time.process_time() - start) / seconds * 1e3
 
 
 def _stack_alone(cascade, x_hand, tau_contact):
