@@ -139,7 +139,7 @@ class FrictionConeGraspCheck(LeafSystem):
 
     How the defaults were chosen: from simulations of the grasp scenario
     (``benchmarks/bench_grasp.py``; point contact) against the ground truth of
-    :func:`assistive_drake.scenarios.grasp.grasp_truth` (contacts beyond / on the near side of
+    :func:`assistive_drake.hand.grasp_truth.grasp_truth` (contacts beyond / on the near side of
     the bottle's equator), 60 placements for calibration (seed 11; half near the aligned pose,
     half across ±15 mm lateral, 0–90 mm depth, −10…+2 cm height, ±10° roll and pitch, all
     three fills) and 60 for validation (seed 12). In valid grasps γ̃ stays below ≈ 9° and
@@ -149,9 +149,11 @@ class FrictionConeGraspCheck(LeafSystem):
     Agreement with the ground truth: 58/60 (calibration), 52/60 (validation), never VALID
     without the bottle between the fingers; the misses sit on the boundaries between the
     situations (mostly bottles 20–30 mm further out than planned, whose torque signature is
-    still that of the planned grasp). Around the four situations themselves (the randomized
-    placements of ``tests/scenarios/test_grasp_scenario.py``) it is right 30/30. The paper's
-    own limits were "empirically found".
+    still that of the planned grasp). Over placements stratified across all four situations
+    and their boundaries (``tests/scenarios/test_grasp_scenario.py``, depth −5…130 mm) it is
+    right 28/30: one bottle 26 mm further out called valid (between thumb and fingers, contacts
+    at the equator), one at 57 mm called pushed out. The paper's own limits were
+    "empirically found".
 
     Two rates, two periodic events: the torque low-pass every ``period`` (1 kHz) and the
     estimate and classification every ``estimate_period`` (200 Hz, the hand driver's rate),
