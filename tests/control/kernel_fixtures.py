@@ -90,10 +90,11 @@ class ModularKernel:
 class FusedKernel:
     """:class:`ArmControlKernel` with the same attributes as :class:`ModularKernel`."""
 
-    def __init__(self, builder, robot, state, actuation, applied, q_nominal, params):
+    def __init__(self, builder, robot, state, actuation, applied, q_nominal, params,
+                 use_jit=None):
         from assistive_drake.control import ArmControlKernel
-        self.kernel = k = builder.AddNamedSystem("arm_control_kernel",
-                                                 ArmControlKernel(robot, params, q_nominal))
+        self.kernel = k = builder.AddNamedSystem(
+            "arm_control_kernel", ArmControlKernel(robot, params, q_nominal, use_jit=use_jit))
         self.systems = [k]
         self.state_inputs = [k.get_input_port_estimated_state()]
         if state is not None:

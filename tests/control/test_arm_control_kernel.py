@@ -13,6 +13,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 from assistive_drake.control import (ArmControlKernel, ArmControlKernel_,
                                      ArmControlKernelParams, DesiredPoseIntegratorParams,
                                      MomentumObserverParams)
+from assistive_drake.control import kernel_jit
 from assistive_drake.control.robot_model import pose_vector
 
 from kernel_fixtures import (REST_Q, FusedKernel, ModularKernel, kernel_rig,
@@ -88,15 +89,25 @@ def test_bad_params(plant):
         ArmControlKernel(plant, params, REST_Q)
     with pytest.raises(ValueError, match="q_nominal must be 7 finite"):
         ArmControlKernel(plant, ArmControlKernelParams(), [np.nan] * 7)
+    if not kernel_jit.AVAILABLE:
+        with pytest.raises(ValueError, match="needs numba"):
+            ArmControlKernel(plant, ArmControlKernelParams(), REST_Q, use_jit=True)
+
+
+def test_the_autodiff_instance_runs_the_generic_laws(plant):
+    kernel = ArmControlKernel(plant, ArmControlKernelParams(), REST_Q)
+    assert kernel._jit == kernel_jit.AVAILABLE
+    assert not kernel.ToAutoDiffXd()._jit
+    assert not ArmControlKernel(plant, ArmControlKernelParams(), REST_Q, use_jit=False)._jit
 
 
 class OpenLoop:
     """A kernel (fused or modular) in a diagram whose inputs are exported, to be fed the
     same inputs and the same state."""
 
-    def __init__(self, kind, plant, params):
+    def __init__(self, kind, plant, params, **options):
         builder = DiagramBuilder()
-        self.kernel = kind(builder, plant, None, None, None, REST_Q, params)
+        self.kernel = kind(builder, plant, None, None, None, REST_Q, params, **options)
         builder.ExportInput(self.kernel.state_inputs[0], "estimated_state")
         for port in self.kernel.state_inputs[1:]:
             builder.ConnectInput("estimated_state", port)
@@ -170,9 +181,16 @@ def random_case(rng, plant, case):
     return inputs, np.r_[integrator, observer, detector]
 
 
+JIT = [False] + ([True] if kernel_jit.AVAILABLE else [])
+
+
 @pytest.mark.parametrize("payload_connected", [True, False])
-def test_outputs_and_updates_equal_the_modular_systems(plant, params, payload_connected):
-    fused = OpenLoop(FusedKernel, plant, params)
+@pytest.mark.parametrize("use_jit", JIT)
+def test_outputs_and_updates_equal_the_modular_systems(plant, params, payload_connected,
+                                                       use_jit):
+    """The fused kernel, its generic laws or (numba installed) their compiled float
+    transcription, against the six modular systems."""
+    fused = OpenLoop(FusedKernel, plant, params, use_jit=use_jit)
     modular = OpenLoop(ModularKernel, plant, params)
     rng = np.random.default_rng(7)
     seen = {"wall": 0, "contact": 0, "collision": 0, "limited": 0}

@@ -19,6 +19,7 @@ from pydrake.systems.framework import (BasicVector_, LeafSystem_, NumericParamet
                                        ValueProducer)
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from . import kernel_jit
 from .cartesian_impedance_controller import (CartesianImpedanceParams, impedance_stiffness,
                                              impedance_torque, limit_torque)
 from .collision_detector import CONTACT, CollisionDetectorParams, detector_step
@@ -132,11 +133,18 @@ def ArmControlKernel_(T):
             params: any object with ``impedance``, ``walls``, ``integrator``, ``observer``
                 and ``detector`` sections (:class:`ArmControlKernelParams`).
             q_nominal: joint positions whose elbow position is the null-space target.
+            use_jit: the float instance runs the numba-compiled transcription of the laws
+                (:mod:`.kernel_jit`, equal to the generic laws to 1e-10); None: when numba
+                is installed. The AutoDiffXd instance always runs the generic laws.
         """
 
         def _construct(self, controller_plant: MultibodyPlant, params=None, q_nominal=None,
-                       converter=None):
+                       use_jit=None, converter=None):
             LeafSystem_[T].__init__(self, converter)
+            if use_jit and not kernel_jit.AVAILABLE:
+                raise ValueError("ArmControlKernel: use_jit=True needs numba")
+            self._use_jit = use_jit
+            self._jit = T == float and (kernel_jit.AVAILABLE if use_jit is None else use_jit)
             params = params if params is not None else ArmControlKernelParams()
             self._plant_float, self._params = controller_plant, params
             imp, obs, det, integ = (params.impedance, params.observer, params.detector,
@@ -172,8 +180,17 @@ def ArmControlKernel_(T):
             self._K = impedance_stiffness(imp)
             self._threshold = np.asarray(det.contact_threshold, dtype=float)
             self.walls = walls_from_params(params.walls)
-            self._walls = wall_arrays(self.walls)
+            self._walls = walls = wall_arrays(self.walls)
             m = len(self.walls)
+            spheres = walls.spheres
+            self._jit_walls = (
+                walls.normals.copy(), walls.offsets.copy(), walls.planes.astype(np.int64),
+                np.array([i for i, _, _ in spheres], dtype=np.int64),
+                np.array([c for _, c, _ in spheres], dtype=float).reshape(-1, 3),
+                np.array([r for _, _, r in spheres], dtype=float), walls.stiffness,
+                walls.damping)
+            self._jit_integrator = kernel_jit.integrator_parameters(integ)
+            self._jit_elbow = (np.zeros((3, n)), np.zeros(3)) if not self._elbow_on else None
             self._Bt = robot.Bt
             self._B = robot.Bt.T.copy()
             self.integrator_slice = slice(0, INTEGRATOR_STATE_SIZE)
@@ -231,7 +248,7 @@ def ArmControlKernel_(T):
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._plant_float, other._params, other._q_nominal,
-                            converter=converter)
+                            other._use_jit if T == float else None, converter=converter)
 
         # Ports.
 
@@ -297,9 +314,14 @@ def ArmControlKernel_(T):
         def _calc_kinematics(self, context, value):
             """(kinematics, X_WT, V_WT, f_V, τ_VE (generalized), active walls)."""
             k = self._robot.kinematics(self._state.Eval(context), self._payload_mass(context),
-                                       dynamics=True, mass_rate=True, elbow=self._elbow_on)
-            X_WT, V_WT = tcp_pose_and_velocity(k.R_WT, k.p_WT, k.J_WT, k.v)
-            f_V, tau_VE, active = wall_forces(k.p_WT, k.J_WT[3:], k.v, self._walls)
+                                       dynamics=True, mass_rate=True, elbow=self._elbow_on,
+                                       inverse=not self._jit)
+            if self._jit:
+                X_WT, V_WT, f_V, tau_VE, active = kernel_jit.state_laws(
+                    k.R_WT, k.p_WT, k.J_WT, k.v, *self._jit_walls)
+            else:
+                X_WT, V_WT = tcp_pose_and_velocity(k.R_WT, k.p_WT, k.J_WT, k.v)
+                f_V, tau_VE, active = wall_forces(k.p_WT, k.J_WT[3:], k.v, self._walls)
             value.set_value((k, X_WT, V_WT, f_V, tau_VE, active))
 
         def _calc_impedance(self, context, value):
@@ -310,6 +332,15 @@ def ArmControlKernel_(T):
                       p.elbow_damping) if self._elbow_on else None)
             X_WT_desired = context.get_discrete_state_vector().value()[:7] if T == float \
                 else context.get_discrete_state_vector().CopyToVector()[:7]
+            if self._jit:
+                J_e, p_e = (k.J_elbow, k.p_elbow) if self._elbow_on else self._jit_elbow
+                value.set_value(kernel_jit.impedance_step(
+                    X_WT, X_WT_desired, k.v, k.J_WT, k.M, k.g, tau_VE, self._K,
+                    p.damping_ratio, self._elbow_on, J_e, p_e,
+                    self._p_elbow_nominal if self._elbow_on else np.zeros(3),
+                    float(p.elbow_stiffness), float(p.elbow_damping), self._Bt,
+                    self._robot.effort_limits))
+                return
             tau = impedance_torque(X_WT, X_WT_desired, k.v, k.J_WT, k.M_inv, k.g, tau_VE,
                                    self._K, p.damping_ratio, elbow)
             value.set_value(limit_torque(self._Bt @ tau, self._robot.effort_limits))
@@ -371,6 +402,15 @@ def ArmControlKernel_(T):
             p = self._params
             k, X_WT, _, f_V, _, _ = self._kinematics.Eval(context)
             xd = self._xd(context)
+            if self._jit:
+                discrete_state.get_mutable_vector(self._index).SetFromVector(
+                    kernel_jit.kernel_update(
+                        xd, X_WT, self._command.Eval(context), f_V, k.M, k.v,
+                        self._B @ self._applied.Eval(context), self._robot.joint_damping,
+                        k.Mdot_v, k.Cv, k.g, k.J_WT, self._jit_integrator,
+                        float(p.observer.gain), float(p.observer.period), self._threshold,
+                        float(p.detector.collision_factor), float(p.detector.release_ratio)))
+                return
             collision = xd[self.detector_slice]
             integrator = desired_pose_step(xd[self.integrator_slice], X_WT,
                                            self._command.Eval(context), f_V, collision,

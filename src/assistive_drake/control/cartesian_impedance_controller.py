@@ -11,7 +11,8 @@ from pydrake.systems.framework import (BasicVector_, LeafSystem_, NumericParamet
                                        ValueProducer)
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from .robot_model import RobotModel, quaternion_error, quaternion_from_rotation_matrix
+from .robot_model import (RobotModel, _scalars, _sqrt, quaternion_error,
+                          quaternion_from_rotation_matrix)
 
 __all__ = ["CartesianImpedanceController", "CartesianImpedanceController_",
            "CartesianImpedanceParams", "impedance_stiffness", "impedance_torque",
@@ -68,21 +69,23 @@ def impedance_torque(X_WT, X_WT_desired, v, J_WT, M_inv, g, tau_ff, K, damping_r
     Returns:
         τ in generalized coordinates, before the limits (:func:`limit_torque`).
     """
-    X_WT, X_WT_desired = np.asarray(X_WT), np.asarray(X_WT_desired)
-    q_d = X_WT_desired[:4] / sqrt(X_WT_desired[:4] @ X_WT_desired[:4])
-    error = np.concatenate([quaternion_error(q_d, X_WT[:4]), X_WT_desired[4:7] - X_WT[4:7]])
+    X_WT, X_WT_desired = _scalars(X_WT), _scalars(X_WT_desired)
+    q_d = X_WT_desired[:4]
+    norm = _sqrt(q_d[0] * q_d[0] + q_d[1] * q_d[1] + q_d[2] * q_d[2] + q_d[3] * q_d[3])
+    rotation = quaternion_error([c / norm for c in q_d], X_WT[:4]).tolist()
+    error = np.array(rotation + [a - b for a, b in zip(X_WT_desired[4:7], X_WT[4:7])])
     JM = J_WT @ M_inv
     Lambda = inv(JM @ J_WT.T)
     D = (2.0 * damping_ratio) * _sqrt_each(K * np.diag(Lambda))
     F = K * error - D * (J_WT @ v)
-    tau = J_WT.T @ F + g + tau_ff
+    tau = g + tau_ff
     if elbow is not None:
         J_e, p_e, p_e_nominal, k_e, d_e = elbow
-        f_e = k_e * (p_e_nominal - p_e) - d_e * (J_e @ v)
-        y = J_e.T @ f_e
+        y = J_e.T @ (k_e * (p_e_nominal - p_e) - d_e * (J_e @ v))
         # N y with N = I − Jᵀ Λ J M⁻¹ (dynamically consistent), without forming N.
-        tau = tau + (y - J_WT.T @ (Lambda @ (JM @ y)))
-    return tau
+        F = F - Lambda @ (JM @ y)
+        tau = tau + y
+    return J_WT.T @ F + tau
 
 
 def limit_torque(tau, limits):

@@ -218,6 +218,7 @@ class RobotModel:
             for j in self.plant.GetJointIndices() if self.plant.get_joint(j).num_velocities()])
         self.Bt = plant_float.MakeActuationMatrix().T  # a permutation: Bᵀ = B⁻¹
         self._zero3 = np.zeros(3)
+        self._axes = np.hstack([np.zeros((3, 1)), np.eye(3)])
         self._payload_mass = None
 
     def set_state(self, x) -> None:
@@ -272,11 +273,13 @@ class RobotModel:
         return (self.plant.CalcMassMatrix(self.context) - M) @ v / eps
 
     def kinematics(self, x, payload_kg=None, *, dynamics: bool = False,
-                   mass_rate: bool = False, elbow: bool = False) -> RobotKinematics:
+                   mass_rate: bool = False, elbow: bool = False,
+                   inverse: bool = True) -> RobotKinematics:
         """The TCP's pose and Jacobian at state ``x`` = [q; q̇] and, on request, the dynamics
         (M, M⁻¹, g, Cq̇), Ṁq̇ and the elbow's Jacobian and position, each from one binding call
         (the fused kernel's one cache entry per step). ``payload_kg``: the mass at the TCP
-        (None: keep what the context has)."""
+        (None: keep what the context has). ``inverse=False``: no M⁻¹ (a caller that
+        inverts M itself)."""
         plant, context = self.plant, self.context
         n = self.nq
         x = np.asarray(x)
@@ -284,7 +287,10 @@ class RobotModel:
         plant.SetPositionsAndVelocities(context, x)
         if payload_kg is not None:
             self.set_payload_mass(payload_kg)
-        X = self.tcp.CalcPoseInWorld(context).GetAsMatrix34()
+        # The TCP's origin and unit axes in world, one call: R = [p(e_x), p(e_y), p(e_z)] − p.
+        P = plant.CalcPointsPositions(context, self.tcp, self._axes, self.world)
+        p_WT = P[:, 0]
+        R_WT = P[:, 1:] - p_WT[:, None]
         J = plant.CalcJacobianSpatialVelocity(
             context, JacobianWrtVariable.kV, self.tcp, self._zero3, self.world, self.world)
         M = M_inv = g = Cv = Mdot_v = J_e = p_e = None
@@ -296,9 +302,9 @@ class RobotModel:
                                             self.world)[:, 0]
         if dynamics or mass_rate:
             M = plant.CalcMassMatrix(context)
-            M_inv = inv(M)
+            M_inv = inv(M) if inverse else None
             g = -plant.CalcGravityGeneralizedForces(context)
             Cv = plant.CalcBiasTerm(context)
         if mass_rate:
             Mdot_v = self.mass_matrix_rate_times_v(q, v, M)
-        return RobotKinematics(q, v, X[:, :3], X[:, 3], J, M, M_inv, g, Cv, Mdot_v, J_e, p_e)
+        return RobotKinematics(q, v, R_WT, p_WT, J, M, M_inv, g, Cv, Mdot_v, J_e, p_e)
