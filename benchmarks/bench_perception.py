@@ -119,25 +119,26 @@ def vvs_accuracy():
 
 
 def render_costs(frames: int = 20):
-    """Render time per frame of the scenarios' cameras (the whole scene in view)."""
+    """Render time per frame of the scenarios' cameras (the station's ``drivers.cameras``,
+    the whole scene in view)."""
     from assistive_drake import build_diagram, load_scenario
-    for name, sensors in (("face_tracking", lambda b: b.cameras), ("fetch",
-                                                                   lambda b: [b.camera])):
+    for name in ("face_tracking", "fetch"):
         built = build_diagram(load_scenario(name))
         context = built.create_context()
         plant = built.station.plant
         plant_context = plant.GetMyMutableContextFromRoot(context)
         q = plant.GetPositions(plant_context)
-        for sensor in sensors(built):
-            sensor_context = sensor.GetMyContextFromRoot(context)
-            sensor.color_image_output_port().Eval(sensor_context)  # warm up
+        station_context = built.station.diagram.GetMyContextFromRoot(context)
+        for camera in built.scenario.drivers.cameras:
+            port = built.station.output(f"{camera}.rgb_image")
+            port.Eval(station_context)  # warm up
             times = []
             for k in range(frames):
                 plant.SetPositions(plant_context, q + 1e-4 * (k + 1))  # a new frame
                 start = time.perf_counter()
-                image = sensor.color_image_output_port().Eval(sensor_context)
+                image = port.Eval(station_context)
                 times.append(time.perf_counter() - start)
-            emit(figure=f"render_ms_per_frame_{name}_{sensor.get_name()}",
+            emit(figure=f"render_ms_per_frame_{name}_{camera}",
                  value=1e3 * float(np.median(times)), size=[image.width(), image.height()])
 
 

@@ -1,5 +1,6 @@
 """ArmVisualServo: e by hand, the law by hand (v = −λ(p − p*), ω = −λ R* θu), Algorithm 3's
-thresholds, Linearize, a kinematic closed loop ending within 0.01 m / 0.02 rad, hostile input."""
+thresholds (done; the law keeps converging inside them), Linearize, a kinematic closed loop
+ending within 0.01 m / 0.02 rad, hostile input."""
 
 import numpy as np
 import pytest
@@ -56,9 +57,14 @@ def test_algorithm_3_thresholds():
     goal = RigidTransform(RollPitchYaw(0.0, 0.0, 0.3), [0.8, 0.0, 0.9])
     near = RigidTransform(goal.rotation().multiply(RotationMatrix.MakeXRotation(0.019)),
                           goal.translation() + [0.0, 0.009, -0.009])
-    V, done, _ = law(near, goal)
+    V, done, e = law(near, goal)
     assert done == 1.0
-    np.testing.assert_array_equal(V, np.zeros(6))
+    # Inside the thresholds the law keeps converging (it does not freeze the kernel's
+    # desired pose at the thresholds' edge): v = −λ (p − p*), as outside.
+    np.testing.assert_allclose(V[3:], -ArmServoParams().gain * (near.translation()
+                                                                 - goal.translation()),
+                               atol=1e-12)
+    assert np.linalg.norm(V[:3]) > 0
     for X in (RigidTransform(goal.rotation(), goal.translation() + [0.011, 0, 0]),
               RigidTransform(goal.rotation().multiply(RotationMatrix.MakeXRotation(0.021)),
                              goal.translation())):
@@ -100,6 +106,16 @@ def test_kinematic_closed_loop_ends_within_algorithm_3_thresholds():
     assert done == 1.0
     assert np.all(np.abs(e[:3]) < 0.01) and np.all(np.abs(e[3:]) < 0.02)
     assert k * dt < 10.0
+    # Kept on for 0.3 s more, the hand converges on inside the thresholds (a settle time,
+    # as the fetch sequencer's): the error shrinks like exp(−λ t).
+    at_done = np.linalg.norm(e[:3])
+    for _ in range(30):
+        V, done, e = law(x, vec(goal), ArmServoParams())
+        q = quaternion_multiply(quaternion_exp(V[:3] * dt), x[:4])
+        x = np.r_[q / np.linalg.norm(q), x[4:] + V[3:] * dt]
+    assert done == 1.0
+    lam = ArmServoParams().gain
+    assert np.linalg.norm(e[:3]) == pytest.approx(at_done * (1 - lam * dt) ** 29, rel=0.05)
 
 
 @settings(max_examples=150, deadline=None)

@@ -15,7 +15,7 @@ from assistive_drake.planner import FetchMode, FetchParams, FetchSequencer, Tran
 X_BC = RigidTransform(RotationMatrix(np.array([[0, 0, 1], [-1, 0, 0], [0, -1, 0]])),
                       [-0.18, 0.0, 1.28])  # looking forward along the base's x
 PARAMS = FetchParams(standoff=[0.88, 0.0], grasp_offset=[0.0, 0.0, 0.1],
-                     pregrasp_distance=0.08, grasp_wait=0.5, period=0.01)
+                     pregrasp_distance=0.08, grasp_wait=0.5, settle_time=0.05, period=0.01)
 
 
 def vec(X):
@@ -103,6 +103,9 @@ def test_the_whole_sequence():
     assert run.mode == FetchMode.ARM_APPROACH
     np.testing.assert_allclose(run.out("X_WT_goal")[4:], [0.88, 0.0, 0.85], atol=1e-12)
     run.step(3, **at_goal, arm_done=[1.0])
+    assert run.mode == FetchMode.ARM_APPROACH  # settling inside the thresholds
+    np.testing.assert_array_equal(run.out("V_WT_commanded"), np.arange(6.0))
+    run.step(5, **at_goal, arm_done=[1.0])
     assert run.mode == FetchMode.GRASP
     np.testing.assert_array_equal(run.out("hand_command"), [HandMode.GRASP, 2.0])
     np.testing.assert_array_equal(run.out("V_WT_commanded"), np.zeros(6))
@@ -117,6 +120,26 @@ def test_the_whole_sequence():
         FetchMode.DONE]
     assert transitions[0].t == times["trigger"] and transitions[-1].t == times["done"]
     assert transitions[-1].cause == "sensor: grasp state VALID"
+
+
+def test_the_hand_closes_after_settle_time_within_the_thresholds():
+    run = Run()
+    run.step(1, trigger=[1.0])
+    at_goal = dict(base_pose=[1.32, 0.0, 0.0], base_done=[1.0],
+                   X_CO=vec(X_BC.inverse().multiply(RigidTransform([0.88, 0.0, 0.75]))))
+    run.step(1, **at_goal)
+    run.step(4, **at_goal, arm_done=[1.0])
+    assert run.mode == FetchMode.ARM_APPROACH
+    run.step(4, **at_goal, arm_done=[1.0])
+    run.step(1, **at_goal, arm_done=[0.0])  # out of the thresholds again: starts over
+    assert run.mode == FetchMode.ARM_APPROACH
+    steps = 0
+    while run.mode == FetchMode.ARM_APPROACH:
+        run.step(1, **at_goal, arm_done=[1.0])
+        steps += 1
+    assert run.mode == FetchMode.GRASP
+    assert PARAMS.settle_time <= (steps - 1) * PARAMS.period + 1e-9 <= PARAMS.settle_time + 0.011
+    assert run.seq.transitions(run.context)[-1].cause.endswith("for 0.05 s")
 
 
 def test_invalid_grasp_fails():

@@ -1,50 +1,87 @@
 """The fetch scenario: the raised hand triggers, the base stops within Algorithm 2's thresholds
-of its goal, the hand reaches the grasp within Algorithm 3's, the grasp is valid."""
+of its goal, the hand reaches the grasp within Algorithm 3's, the grasp is valid; the
+station's drivers and the parts around it; the layout's checks."""
+
+import dataclasses
 
 import pytest
 
 from assistive_drake import build_diagram, load_scenario, simulate
+from assistive_drake.hand import GraspState
+from assistive_drake.planner import FetchMode
 from assistive_drake.scenarios.fetch import GestureWaypoint, check
 from assistive_drake.validation import ScenarioError
 
 
+def quick(scenario):
+    """The user raises the hand at once (the scenario file waits 0.5 s first)."""
+    motion = [GestureWaypoint(0.0, [0.0, 0.0]), GestureWaypoint(0.5, [2.0, 0.0]),
+              GestureWaypoint(2.0, [2.0, 0.0]), GestureWaypoint(3.0, [0.0, 0.0])]
+    return dataclasses.replace(scenario, script=dataclasses.replace(scenario.script,
+                                                                    user_motion=motion))
+
+
 @pytest.fixture(scope="module")
 def run():
-    s = load_scenario("fetch")
-    # The user raises the hand at once (the scenario file waits 0.5 s first).
-    s.user_motion = [GestureWaypoint(0.0, [0.0, 0.0]), GestureWaypoint(0.5, [2.0, 0.0]),
-                     GestureWaypoint(2.0, [2.0, 0.0]), GestureWaypoint(3.0, [0.0, 0.0])]
-    return simulate(build_diagram(s), 13.6, progress=False, record=False).metrics
+    built = build_diagram(quick(load_scenario("fetch")))
+    return built, simulate(built, 13.6, progress=False, record=False)
 
 
 @pytest.mark.slow
 def test_fetch_completes(run):
-    m = run
+    built, result = run
+    m = result.metrics
     print(f"\nfetch: {m}")
     assert m["success"] and m["final_mode"] == "DONE"
-    assert m["grasp_state"] == 1
+    assert m["grasp_state"] == GraspState.VALID
     assert m["trigger_time_s"] < 1.0
     # The true errors add perception's (and the base's PD lag) to the servos' stopping
-    # thresholds (Algorithm 2: 5 mm / 0.01 rad on the estimated goal; Algorithm 3: 1 cm /
-    # 0.02 rad on the estimated grasp).
+    # thresholds: Algorithm 2's 5 mm / 0.01 rad on the estimated goal; the hand settles on
+    # the estimated grasp (Algorithm 3: 1 cm / 0.02 rad) before it closes.
     assert m["base_final_error_m"] < 0.01 and m["base_final_error_rad"] < 0.015
-    assert m["arm_final_error_m"] < 0.02 and m["arm_final_error_rad"] < 0.02
+    assert m["arm_final_error_m"] < 0.01 and m["arm_final_error_rad"] < 0.02
     assert 0 < m["task_time_s"] < 13.0
-    assert m["realtime_factor"] > 0
     causes = [t.split("(")[1].split(":")[0] for t in m["transitions"]]
     assert causes == ["user", "sensor", "sensor", "sensor", "sensor"]
+    seq = built.part("fetch_sequencer")
+    modes = [t.mode for t in seq.transitions(seq.GetMyContextFromRoot(
+        result.simulator.get_context()))]
+    assert modes == [FetchMode.BASE_SERVO, FetchMode.ARM_PREGRASP, FetchMode.ARM_APPROACH,
+                     FetchMode.GRASP, FetchMode.DONE]
+
+
+@pytest.mark.slow
+def test_station_drives_the_robot_and_parts_sit_outside(run):
+    built, _ = run
+    station = built.station
+    assert {"base.command", "arm.V_WT_commanded", "hand.command"} <= set(
+        station.input_names())
+    assert {"base.pose", "base.X_WB", "base_camera.rgb_image", "arm.X_WT",
+            "hand.grasp_state"} <= set(station.output_names())
+    for name in ("diff_drive_base", "base_camera", "grasp_check"):
+        assert station.diagram.HasSubsystemNamed(name)
+    for name in ("fetch_sequencer", "gesture_trigger", "virtual_visual_servo_pose"):
+        assert built.diagram.HasSubsystemNamed(name)
+        assert not station.diagram.HasSubsystemNamed(name)
 
 
 def test_checks():
     s = load_scenario("fetch")
-    s.user_motion = [GestureWaypoint(1.0, [0.0, 0.0]), GestureWaypoint(0.5, [0.0, 0.0])]
-    with pytest.raises(ScenarioError, match="increasing"):
-        check(s, "fetch.yaml")
-    s = load_scenario("fetch")
-    s.fetch.standoff = [0.88]
-    with pytest.raises(ScenarioError, match="standoff"):
-        check(s, "fetch.yaml")
-    s = load_scenario("fetch")
-    s.base_model = "segway"
-    with pytest.raises(ScenarioError, match="base_model"):
-        build_diagram(s)
+    bad = dataclasses.replace(s, script=dataclasses.replace(s.script, user_motion=[
+        GestureWaypoint(1.0, [0.0, 0.0]), GestureWaypoint(0.5, [0.0, 0.0])]))
+    with pytest.raises(ScenarioError, match="script.user_motion: expected waypoints at "
+                                            "increasing times"):
+        check(bad, "fetch.yaml")
+    sequencer = dataclasses.replace(s.planner.sequencer, standoff=[0.88])
+    with pytest.raises(ScenarioError, match="planner.sequencer.standoff"):
+        check(dataclasses.replace(s, planner=dataclasses.replace(
+            s.planner, sequencer=sequencer)), "fetch.yaml")
+    with pytest.raises(ScenarioError, match="perception.camera"):
+        check(dataclasses.replace(s, perception=dataclasses.replace(
+            s.perception, camera="head_camera")), "fetch.yaml")
+    with pytest.raises(ScenarioError, match="drivers.base.diff_drive: the fetch needs it"):
+        check(dataclasses.replace(s, drivers=dataclasses.replace(s.drivers, base=None)),
+              "fetch.yaml")
+    with pytest.raises(ScenarioError, match="perception.fiducial_model"):
+        build_diagram(dataclasses.replace(s, perception=dataclasses.replace(
+            s.perception, fiducial_model="marker")))

@@ -71,9 +71,9 @@ def FaceOffsetServo_(T):
             v = k (p_M + o − p_T),   v ← v · min(1, v_max / ‖v‖),   V_WT_commanded = [0; v]
 
         The angular part is zero: the desired orientation stays what it is. Non-finite
-        inputs (a lost track) and absurd positions (beyond 1 km) command zero velocity. This is a position servo on the
-        velocity input of the control kernel (its integrator and impedance do the rest);
-        the planner can replace it.
+        inputs (a lost track) and absurd positions (beyond 1 km) command zero velocity. This
+        is a position servo on the velocity input of the control kernel (its integrator and
+        impedance do the rest); the planner can replace it.
         """
 
         def _construct(self, params=None, converter=None):

@@ -28,7 +28,7 @@ class ArmServoParams:
     position_threshold: float = 0.01
     """|e(0..2)| below this (m) ..."""
     orientation_threshold: float = 0.02
-    """... and |e(3..5)| below this (rad): done (Algorithm 3)."""
+    """... and |e(3..5)| below this (rad): done (Algorithm 3; the command keeps converging)."""
     max_speed: float = 0.15
     """The commanded linear speed is scaled down to this, m/s."""
     max_angular_speed: float = 0.4
@@ -94,7 +94,7 @@ def ArmVisualServo_(T):
 
         s = (h*t_h, θu), s* = 0, e = s − s* (eqs. 16, 17c), L_e = [h*R_h 0; 0 L_θu]::
 
-            done if |e0..2| < 0.01 and |e3..5| < 0.02  (Algorithm 3): V = 0
+            done = |e0..2| < 0.01 and |e3..5| < 0.02                (Algorithm 3)
             V_h = −λ L_e⁺ e = −λ (h*R_hᵀ t, θu)                    (eqs. 17a, 18)
             V_W = W_a (R_Wh V_h)                                     (eq. 19, world frame)
 
@@ -104,6 +104,14 @@ def ArmVisualServo_(T):
         kernel is the J_a⁺). Speeds are scaled down to ``max_speed`` / ``max_angular_speed``.
         The goal h* comes from the object's pose by VVS and the grasp offset; X_WT is the
         TCP pose in the kernel's world. Non-finite inputs command zero.
+
+        Algorithm 3 stops the (velocity-controlled) arm when ``done``; here the command stays
+        −λ L_e⁺ e inside the thresholds too and ``done`` only reports the test: a zero
+        command would freeze the kernel's desired pose where the error first enters the
+        thresholds, i.e. the hand would come to rest just inside their edge (≈ 1 cm short
+        along the approach), and any perception error would put it outside. The planner
+        decides when to stop (:class:`~assistive_drake.planner.FetchSequencer` closes the
+        hand once ``done`` has held for its ``settle_time``).
         """
 
         def _construct(self, params=None, converter=None):
@@ -154,9 +162,8 @@ def ArmVisualServo_(T):
             if not ok:
                 return np.array([T(0.0)] * 6), False
             e = hand_error(pose, goal)
-            if (all(abs(_value(x)) < p.position_threshold for x in e[:3])
-                    and all(abs(_value(x)) < p.orientation_threshold for x in e[3:])):
-                return e * 0.0, True
+            done = (all(abs(_value(x)) < p.position_threshold for x in e[:3])
+                    and all(abs(_value(x)) < p.orientation_threshold for x in e[3:]))
             q_g = _normalized(np.asarray(goal[:4]))
             # R_Wh V_h: v_W = −λ R_Wh* t = −λ (p − p*), ω_W = −λ R_Wh θu = −λ R_Wh* θu.
             v = -p.gain * rotate(q_g, e[:3]) * self._W[:3]
@@ -166,7 +173,7 @@ def ArmVisualServo_(T):
                 v = v * (p.max_speed / sqrt(speed2))
             if _value(rate2) > p.max_angular_speed ** 2:
                 w = w * (p.max_angular_speed / sqrt(rate2))
-            return np.concatenate([w, v]), False
+            return np.concatenate([w, v]), done
 
         def _calc_command(self, context, output):
             output.SetFromVector(self._law(context)[0])

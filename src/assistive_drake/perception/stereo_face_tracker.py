@@ -12,7 +12,7 @@ from pydrake.systems.sensors import ImageRgba8U
 
 from ..validation import ScenarioError, check_choice, check_number
 from .camera import PinholeCamera
-from .haar_face_detector import HaarParams, detect_faces, frontal_face_cascade, to_gray
+from .haar_face_detector import HaarParams, detect_faces, frontal_face_cascade
 
 __all__ = ["FaceTrackerConfig", "StereoFaceTracker", "StereoFaceTrackerParams",
            "hairline_search", "column_search", "track_point"]

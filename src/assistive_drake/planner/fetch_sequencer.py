@@ -60,6 +60,9 @@ class FetchParams:
     """Fingertip force of the grasp command, N."""
     grasp_wait: float = 0.8
     """From the grasp command to reading the grasp state, s."""
+    settle_time: float = 0.3
+    """The hand closes once the arm servo has been done (within Algorithm 3's thresholds of
+    the grasp pose) for this long, s: it keeps converging meanwhile."""
     period: float = 0.01
     """Update period, s (the planner rate)."""
 
@@ -76,6 +79,7 @@ class FetchParams:
         for name in ("goal_freeze_distance", "pregrasp_distance", "grasp_force",
                      "grasp_wait", "period"):
             check_number(where, f"{key}.{name}", getattr(self, name), low=0.0, low_open=True)
+        check_number(where, f"{key}.settle_time", self.settle_time, low=0.0, high=10.0)
 
 
 def _pose(x) -> RigidTransform:
@@ -130,7 +134,9 @@ class FetchSequencer(LeafSystem):
       grasp (TCP at ``grasp_offset``, x up, z along the base's heading) moved back
       ``pregrasp_distance`` along its z; the arm servo's velocity passes through. → ARM_APPROACH
       when it is done (Algorithm 3's thresholds), with the grasp pose itself as the goal.
-    * ARM_APPROACH → GRASP when done: ``hand_command`` = [HandMode.GRASP, ``grasp_force``].
+    * ARM_APPROACH → GRASP when it has been done for ``settle_time`` (the servo keeps
+      converging inside the thresholds meanwhile): ``hand_command`` =
+      [HandMode.GRASP, ``grasp_force``].
     * GRASP → DONE if ``grasp_state`` is GraspState.VALID ``grasp_wait`` later, else FAILED.
 
     Outside their modes the base and arm commands are zero. ``mode`` is the mode's index.
@@ -156,14 +162,15 @@ class FetchSequencer(LeafSystem):
                            ("arm_done", 1), ("grasp_state", 1)):
             self._inputs[name] = self.DeclareVectorInputPort(name=name, size=size)
         # Numeric state: [base goal (3), goal set, X_WT goal (7), hand command (2), t_mode,
-        #                 t_trigger, t_base_done, t_arm_done, t_done, last X_BO (7), X_BO set]
+        #                 t_trigger, t_base_done, t_arm_done, t_done, last X_BO (7), X_BO set,
+        #                 t_inside (since when the arm servo is done; −1: not done)]
         identity = [1.0, 0, 0, 0, 0, 0, 0]
         self._index = self.DeclareDiscreteState(
             vector=np.r_[0.0, 0.0, 0.0, 0.0, identity, float(HandMode.OPEN), 0.0, 0.0,
-                         -1, -1, -1, -1, -1, identity, 0.0])
+                         -1, -1, -1, -1, -1, identity, 0.0, -1])
         self._S = dict(goal=slice(0, 3), goal_set=3, arm_goal=slice(4, 11),
                        hand=slice(11, 13), t_mode=13, t_trigger=14, t_base=15, t_arm=16,
-                       t_done=17, obj=slice(18, 25), obj_set=25)
+                       t_done=17, obj=slice(18, 25), obj_set=25, t_inside=26)
         self._mode_index = self.DeclareAbstractState(
             model_value=Value[object](FetchMode.WAIT_FOR_GESTURE))
         self._transitions_index = self.DeclareAbstractState(model_value=Value[object](()))
@@ -363,10 +370,16 @@ class FetchSequencer(LeafSystem):
                 return (FetchMode.ARM_APPROACH,
                         "sensor: pre-grasp within Algorithm 3's thresholds")
         elif mode == FetchMode.ARM_APPROACH:
-            if inputs["arm_done"][0] >= 0.5 and t - state[S["t_mode"]] > 2 * p.period:
+            if not (inputs["arm_done"][0] >= 0.5 and t - state[S["t_mode"]] > 2 * p.period):
+                state[S["t_inside"]] = -1.0
+                return None
+            if state[S["t_inside"]] < 0:
+                state[S["t_inside"]] = t
+            if t - state[S["t_inside"]] >= p.settle_time - 1e-9:
                 state[S["t_arm"]] = t
                 state[S["hand"]] = [float(HandMode.GRASP), p.grasp_force]
-                return FetchMode.GRASP, "sensor: grasp pose within Algorithm 3's thresholds"
+                return (FetchMode.GRASP, f"sensor: grasp pose within Algorithm 3's thresholds "
+                                         f"for {p.settle_time:g} s")
         elif mode == FetchMode.GRASP:
             if t - state[S["t_mode"]] >= p.grasp_wait:
                 grasp = int(round(inputs["grasp_state"][0]))
