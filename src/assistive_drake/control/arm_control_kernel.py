@@ -119,6 +119,11 @@ def ArmControlKernel_(T):
         feedthrough of ``estimated_state`` (sampled once per 1 ms plant step); the other
         outputs are state.
 
+        The float instance runs the numba-compiled transcription of the same laws
+        (:mod:`.kernel_jit`: three compiled calls per step) when numba is installed, the
+        generic laws otherwise; both agree to 1e-10 (tested). The AutoDiffXd instance (for
+        ``Linearize``) always runs the generic laws.
+
         ``applied_actuation`` is the torque the joints received over the period that just
         ended: connect the plant's ``get_net_actuation_output_port(arm)``, not this system's
         ``actuation`` (see :class:`MomentumObserver`). ``payload_kg`` is the mass held at the
