@@ -136,6 +136,16 @@ def test_each_situation_of_fig_4_is_produced_and_classified(built, situation):
         assert run.truth.between_fingers and np.all(run.gamma_deg < 10)
 
 
+def test_the_same_diagram_simulated_twice_repeats_its_run(built):
+    """Every state is in the context (the payload latch, the noise is a function of time):
+    two runs of one built diagram give bit-identical check outputs."""
+    a, b = (run_placement(built, SITUATIONS["valid"], "full", until=0.8) for _ in range(2))
+    assert a.check == b.check
+    np.testing.assert_array_equal(a.contact_force, b.contact_force)
+    np.testing.assert_array_equal(a.force_error_N, b.force_error_N)
+    assert type(built.driver("grasp_check")).__name__ == "FrictionConeGraspCheck"
+
+
 def random_placements(rng, n):
     """``n`` placements across all four situations and their boundaries: the depth offset
     stratified over −5…130 mm (one draw in each of n equal bins, so the valid/not-enclosed
