@@ -146,6 +146,26 @@ def test_the_same_diagram_simulated_twice_repeats_its_run(built):
     assert type(built.driver("grasp_check")).__name__ == "FrictionConeGraspCheck"
 
 
+@pytest.mark.slow
+def test_python_and_linear_finger_loops_give_the_same_verdicts(scenario):
+    """The grasp diagram with the finger loop as Python systems (``loop: python``) and as
+    Drake's C++ blocks (the default): the same verdict on the valid and the not-enclosed
+    placement, f_ext within 1 mN (the loops agree to rounding, which a second of closed-loop
+    contact amplifies to ≈ 0.1 mN)."""
+    runs = {}
+    for loop in ("python", "linear"):
+        hand = dataclasses.replace(scenario.drivers.hand, cascade=dataclasses.replace(
+            scenario.drivers.hand.cascade, loop=loop))
+        s = dataclasses.replace(scenario, drivers=dataclasses.replace(scenario.drivers,
+                                                                      hand=hand))
+        built = build_diagram(s)
+        runs[loop] = [run_placement(built, SITUATIONS[name], "half")
+                      for name in ("valid", "not_enclosed")]
+    for python, linear in zip(runs["python"], runs["linear"]):
+        assert python.check == linear.check == python.truth.situation
+        np.testing.assert_allclose(linear.contact_force, python.contact_force, atol=1e-3)
+
+
 def random_placements(rng, n):
     """``n`` placements across all four situations and their boundaries: the depth offset
     stratified over −5…130 mm (one draw in each of n equal bins, so the valid/not-enclosed
