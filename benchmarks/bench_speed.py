@@ -42,13 +42,22 @@ def _actuated(station):
             if plant.num_actuated_dofs(ModelInstanceIndex(i))]
 
 
-def record_actuation(scenario, duration):
+def builder_of(name):
+    """``build()`` → a BuiltDiagram for a shipped scenario or the drinking hot path."""
+    if name == "drinking_hot_path":
+        from drinking_hot_path import build_drinking_hot_path
+        return build_drinking_hot_path
+    scenario = load_scenario(name)
+    return lambda: build_diagram(scenario)
+
+
+def record_actuation(build, duration):
     """Runs the diagram once (untimed) and returns {instance: (times, applied actuation)},
     read after every step from the station's ``<instance>.net_actuation`` outputs."""
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import EventStatus
-    built = build_diagram(scenario)
-    station = built.station
+    built = build()
+    scenario, station = built.scenario, built.station
     ports = {n: station.output(f"{n}.net_actuation") for n in _actuated(station)}
     context = built.create_context()
     station_context = station.diagram.GetMyContextFromRoot(context)
@@ -83,9 +92,10 @@ def physics_floor(scenario, recorded):
     return diagram, context
 
 
-def profile_table(scenario, duration):
+def profile_table(build, duration):
     """µs of wall time per simulated ms, by module of ours (tottime), and the rest."""
-    built = build_diagram(scenario)
+    built = build()
+    scenario = built.scenario
     context = built.create_context()
     profiler = cProfile.Profile()
     from pydrake.systems.analysis import Simulator
@@ -113,12 +123,14 @@ def main():
     parser.add_argument("--no-profile", action="store_true")
     args = parser.parse_args()
     for name in args.scenarios:
-        scenario = load_scenario(name)
+        build = builder_of(name)
+        built = build()
+        scenario = built.scenario
         duration = min(args.duration, scenario.simulation.duration)
-        recorded = record_actuation(scenario, duration)
+        recorded = record_actuation(build, duration)
         walls, floors, builds = [], [], []
         for _ in range(args.repeats):
-            built = build_diagram(scenario)
+            built = build()
             builds.append(built.build_time_s)
             walls.append(run(built.diagram, built.create_context(), duration))
             diagram, context = physics_floor(scenario, recorded)
@@ -132,7 +144,7 @@ def main():
         emit(figure=f"{name}_diagram_vs_floor", value=wall / floor,
              us_per_sim_ms=1e3 * wall / duration, floor_us_per_sim_ms=1e3 * floor / duration)
         if not args.no_profile:
-            table, total = profile_table(scenario, duration)
+            table, total = profile_table(build, duration)
             emit(figure=f"{name}_profile_us_per_sim_ms", value=total, by_module=table,
                  note="cProfile tottime; profiling inflates Python time")
 

@@ -11,6 +11,7 @@ hand's the grasp scenario's.
 
 import copy
 import dataclasses
+import time
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
@@ -27,6 +28,7 @@ __all__ = ["build_drinking_hot_path"]
 
 
 def build_drinking_hot_path():
+    start = time.perf_counter()
     drinking, reach, grasp = (load_scenario(n) for n in ("drinking", "reach", "grasp"))
     plant_config = copy.copy(drinking.plant_config)  # a Drake config: not a dataclass
     plant_config.contact_model = "point"
@@ -57,4 +59,6 @@ def build_drinking_hot_path():
     builder.Connect(to_tcp.get_output_port(), station.input("arm.V_WT_commanded"))
     hand = builder.AddNamedSystem("hand_open", ConstantVectorSource([0.0, 0.0]))
     builder.Connect(hand.get_output_port(), station.input("hand.command"))
-    return finish(builder, station, parts={"hmi": hmi})
+    built = finish(builder, station, parts={"hmi": hmi})
+    built.build_time_s = time.perf_counter() - start
+    return built

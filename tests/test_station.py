@@ -160,5 +160,15 @@ def test_robot_plant_with_welded_hand(station):
                                full.CalcGravityGeneralizedForces(fc)[:7], atol=1e-10)
     assert welded.GetFrameByName("tcp").CalcPoseInWorld(wc).IsNearlyEqualTo(
         full.GetFrameByName("tcp").CalcPoseInWorld(fc), 1e-12)
+    # The arm block of the full mass matrix is the arm's inertia with the hand locked.
+    np.testing.assert_allclose(welded.CalcMassMatrix(wc), full.CalcMassMatrix(fc)[:7, :7],
+                               rtol=1e-12, atol=1e-12)
+    full.SetVelocities(fc, np.r_[np.linspace(-1, 1, 7), np.zeros(15)])
+    welded.SetVelocities(wc, np.linspace(-1, 1, 7))
+    np.testing.assert_allclose(welded.CalcBiasTerm(wc), full.CalcBiasTerm(fc)[:7], atol=1e-10)
+    # One rigid body for the hand (world, 8 arm links, the hand; no per-link bodies).
+    assert welded.num_bodies() == 10
+    for name in ("tcp", "palm"):
+        assert welded.HasFrameNamed(name)
     np.testing.assert_array_equal(robot_state_permutation(station, hand_joints=False),
                                   np.eye(14))

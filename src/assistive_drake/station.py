@@ -14,8 +14,8 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import (FlattenModelDirectives, ModelDirectives, Parser,
                                        ProcessModelDirectives)
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
-from pydrake.multibody.tree import (JointIndex, ModelInstanceIndex, RotationalInertia,
-                                    SpatialInertia)
+from pydrake.multibody.tree import (FixedOffsetFrame, FrameIndex, JointIndex,
+                                    ModelInstanceIndex, RotationalInertia, SpatialInertia)
 from typing import Callable
 
 from pydrake.systems.framework import (Context, Diagram, DiagramBuilder, InputPort,
@@ -277,8 +277,9 @@ def make_robot_plant(station: Station, *, hand_joints: bool = True, payload_fram
 
     The controller's own model: same files, same mounting pose (so gravity points the same
     way), arm first then hand, so its state is ``[q_arm, q_hand, v_arm, v_hand]``. With
-    ``hand_joints=False`` the hand's joints are welded at the scene's default (open) posture:
-    the hand is one rigid payload on the flange and the plant has the arm's joints only.
+    ``hand_joints=False`` the hand at the scene's default (open) posture is one rigid body on
+    the flange (its links' composite inertia, its frames) and the plant has the arm's joints
+    only.
     With ``payload_frame`` (e.g. ``"tcp"``) a massless body ``payload`` is welded at that frame:
     a controller sets its mass in its own context to the load it carries (a grasped bottle).
     """
@@ -294,9 +295,12 @@ def make_robot_plant(station: Station, *, hand_joints: bool = True, payload_fram
         if instance is None:
             continue
         name = scene.GetModelInstanceName(instance)
-        (added,) = parser.AddModels(url=directives[name].file)
-        robot.RenameModelInstance(added, name)
         weld = _root_weld(scene, instance)
+        if instance == station.hand and not hand_joints:
+            added = _add_rigid_hand(robot, scene, context, instance, weld.child_body())
+        else:
+            (added,) = parser.AddModels(url=directives[name].file)
+            robot.RenameModelInstance(added, name)
         X_PC = scene.CalcRelativeTransform(
             context, weld.parent_body().body_frame(), weld.child_body().body_frame())
         child = robot.GetBodyByName(weld.child_body().name(), added).body_frame()
@@ -307,8 +311,6 @@ def make_robot_plant(station: Station, *, hand_joints: bool = True, payload_fram
         else:
             parent = robot.GetBodyByName(weld.parent_body().name(), previous).body_frame()
         robot.WeldFrames(parent, child, RigidTransform(X_PC))
-        if instance == station.hand and not hand_joints:
-            _weld_joints(robot, added, scene, context, instance)
         previous = added
     if payload_frame:
         frame = robot.GetFrameByName(payload_frame)
@@ -318,23 +320,25 @@ def make_robot_plant(station: Station, *, hand_joints: bool = True, payload_fram
     return robot
 
 
-def _weld_joints(robot: MultibodyPlant, added, scene: MultibodyPlant, scene_context,
-                 instance) -> None:
-    """Replaces every joint of ``added`` by a weld at the scene's default posture."""
-    # (Before Finalize the per-instance index queries are empty: filter the full lists.)
-    for index in robot.GetJointActuatorIndices():
-        if robot.get_joint_actuator(index).model_instance() == added:
-            robot.RemoveJointActuator(robot.get_joint_actuator(index))
-    for index in robot.GetJointIndices():
-        joint = robot.get_joint(index)
-        if joint.model_instance() != added or joint.num_velocities() == 0:
+def _add_rigid_hand(robot: MultibodyPlant, scene: MultibodyPlant, scene_context, instance,
+                    root) -> ModelInstanceIndex:
+    """The hand at the scene's default (open) posture as ONE rigid body named after its root
+    body, with the composite spatial inertia of all its links and every frame of the hand
+    (``tcp``, ``palm``, ...) as a fixed frame on it. Same mass properties and frames as the
+    welded links, one body instead of twenty: the kernel's M, g, C cost scales with bodies."""
+    name = scene.GetModelInstanceName(instance)
+    added = robot.AddModelInstance(name)
+    M_RRo_R = scene.CalcSpatialInertia(scene_context, root.body_frame(),
+                                       scene.GetBodyIndices(instance))
+    body = robot.AddRigidBody(root.name(), added, M_RRo_R)
+    for index in range(scene.num_frames()):
+        frame = scene.get_frame(FrameIndex(index))
+        if (frame.model_instance() != instance or frame.name() in ("", "__model__")
+                or frame.index() == frame.body().body_frame().index()):
             continue
-        parent, child = joint.parent_body(), joint.child_body()
-        X_PC = scene.CalcRelativeTransform(
-            scene_context, scene.GetBodyByName(parent.name(), instance).body_frame(),
-            scene.GetBodyByName(child.name(), instance).body_frame())
-        robot.RemoveJoint(joint)
-        robot.WeldFrames(parent.body_frame(), child.body_frame(), X_PC)
+        X_RF = scene.CalcRelativeTransform(scene_context, root.body_frame(), frame)
+        robot.AddFrame(FixedOffsetFrame(frame.name(), body.body_frame(), X_RF))
+    return added
 
 
 def robot_instances(station: Station, *, hand_joints: bool = True) -> list:
