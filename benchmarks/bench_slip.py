@@ -49,14 +49,9 @@ def plant_with_constant_gripper_command(scenario):
                 actuator.set_controller_gains(PdControllerGains(p=drive.finger_kp,
                                                                 d=drive.finger_kd))
 
-    def pre_build(builder, station):
-        ports = slip.export_lift(builder, station)
-        ports.inputs["gripper.desired_state"] = station.plant.get_desired_state_input_port(
-            station.plant.GetModelInstanceByName(name))
-        return ports
-
+    # Undriven PD-actuated instances (lift, gripper) export <instance>.desired_state.
     station = make_station(dataclasses.replace(scenario, drivers=Drivers()),
-                           pre_finalize=pre_finalize, pre_build=pre_build)
+                           pre_finalize=pre_finalize)
     plant = station.plant
     gripper = plant.GetModelInstanceByName(name)
     n = plant.num_actuators(gripper)
@@ -69,7 +64,7 @@ def plant_with_constant_gripper_command(scenario):
                                                    for i in plant.GetBodyIndices(gripper))
     g = float(np.linalg.norm(plant.gravity_field().gravity_vector()))
     for port, source in (
-            ("gripper.desired_state", ConstantVectorSource(np.r_[np.full(n, q), np.zeros(n)])),
+            (f"{name}.desired_state", ConstantVectorSource(np.r_[np.full(n, q), np.zeros(n)])),
             ("lift.desired_state", TrajectorySource(slip.lift_trajectory(scenario.lift),
                                                     output_derivative_order=1)),
             ("lift.actuation", ConstantVectorSource([carried * g]))):

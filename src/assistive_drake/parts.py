@@ -26,8 +26,8 @@ from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 from .scenario import Scenario
 from .station import Station
 
-__all__ = ["BuiltDiagram", "HmiPart", "LogTrace", "Logs", "add_hmi", "add_logs", "add_meshcat",
-           "finish"]
+__all__ = ["BuiltDiagram", "FaceTrackerPart", "HmiPart", "LogTrace", "Logs", "add_face_tracker",
+           "add_hmi", "add_logs", "add_meshcat", "finish"]
 
 
 @dataclasses.dataclass

@@ -131,7 +131,8 @@ def make_station(scenario: Scenario, *,
     ``contact_results``, ``query_object``; ``<instance>.state`` and
     ``<instance>.generalized_contact_forces`` of every model instance that moves;
     ``<instance>.net_actuation`` (the torque the plant applied) of every actuated instance,
-    and the actuation input ``<instance>.actuation`` of those no driver drives; and
+    and the actuation input ``<instance>.actuation`` of those no driver drives (and their PD
+    set point ``<instance>.desired_state`` where their actuators have PD gains); and
     ``applied_spatial_force`` (unconnected: zero).
 
     Args:
@@ -227,6 +228,11 @@ def _export_plant(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph,
                                  f"{name}.net_actuation")
             if instance not in driven and not builder.IsConnectedOrExported(actuation):
                 builder.ExportInput(actuation, f"{name}.actuation")
+            desired = plant.get_desired_state_input_port(instance)
+            if (instance not in driven and not builder.IsConnectedOrExported(desired)
+                    and any(plant.get_joint_actuator(a).has_controller()
+                            for a in plant.GetJointActuatorIndices(instance))):
+                builder.ExportInput(desired, f"{name}.desired_state")
     if not builder.IsConnectedOrExported(plant.get_applied_spatial_force_input_port()):
         builder.ExportInput(plant.get_applied_spatial_force_input_port(),
                             "applied_spatial_force")

@@ -306,7 +306,6 @@ def _end_time(t0: float, period: float) -> float:
 
 
 def _autodiff_copy(system, context, name: str):
-    from pydrake.autodiffutils import AutoDiffXd  # noqa: F401 (registers the scalar type)
     try:
         ad_system = system.ToAutoDiffXd()
         ad_context = ad_system.CreateDefaultContext()

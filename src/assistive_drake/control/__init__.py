@@ -7,6 +7,7 @@ from .cartesian_impedance_controller import (CartesianImpedanceController,
 from .collision_detector import CollisionDetector, CollisionDetector_, CollisionDetectorParams
 from .desired_pose_integrator import (DesiredPoseIntegrator, DesiredPoseIntegrator_,
                                       DesiredPoseIntegratorParams)
+from .face_offset_servo import FaceOffsetServo, FaceOffsetServo_, FaceOffsetServoParams
 from .joint_hold_controller import JointHoldController, JointHoldController_
 from .momentum_observer import MomentumObserver, MomentumObserver_, MomentumObserverParams
 from .tcp_kinematics import TcpKinematics, TcpKinematics_
@@ -18,6 +19,7 @@ __all__ = [
     "CartesianImpedanceController", "CartesianImpedanceController_", "CartesianImpedanceParams",
     "CollisionDetector", "CollisionDetector_", "CollisionDetectorParams",
     "DesiredPoseIntegrator", "DesiredPoseIntegrator_", "DesiredPoseIntegratorParams",
+    "FaceOffsetServo", "FaceOffsetServo_", "FaceOffsetServoParams",
     "JointHoldController", "JointHoldController_",
     "MomentumObserver", "MomentumObserver_", "MomentumObserverParams",
     "TcpKinematics", "TcpKinematics_", "VelocityProfileSource",

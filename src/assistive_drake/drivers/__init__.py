@@ -17,8 +17,9 @@ from .common import DriverPorts
 from .gripper import GripperDriver, add_gripper_driver
 from .hand import HandDriver, HandHoldParams, add_hand_driver
 
-__all__ = ["ArmDriver", "ControlKernelParams", "DriverPorts", "Drivers", "HandDriver",
-           "HandHoldParams", "JointHoldParams", "apply_drivers"]
+__all__ = ["ArmDriver", "BaseDriver", "CameraDriver", "ControlKernelParams", "DriverPorts",
+           "Drivers", "GripperDriver", "HandDriver", "HandHoldParams", "JointHoldParams",
+           "apply_drivers"]
 
 
 @dataclasses.dataclass

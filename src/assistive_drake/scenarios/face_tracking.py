@@ -21,7 +21,6 @@ from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from ..control.face_offset_servo import FaceOffsetServo, FaceOffsetServoParams
-from ..drivers import DriverPorts
 from ..parts import BuiltDiagram, add_face_tracker, add_logs, finish
 from ..perception import FaceTrackerConfig, FramePosition
 from ..scenario import Scenario
@@ -124,20 +123,17 @@ def scripted_sudden_onset(waypoints: list[HeadWaypoint], toward_arm, threshold: 
     return None
 
 
-def _user_ports(name: str):
-    """The pre-build hook that exports the user's PD set point as ``<name>.desired_state``."""
-    def hook(builder, station) -> DriverPorts:
-        plant, where = station.plant, station.scenario.source
-        if not plant.HasModelInstanceNamed(name):
-            raise ScenarioError(f"{where}: script.model_instance: no model instance named "
-                                f"{name!r} in the directives")
-        user = plant.GetModelInstanceByName(name)
-        if not plant.HasFrameNamed("mouth", user) or plant.num_actuated_dofs(user) < 3:
-            raise ScenarioError(f"{where}: script.model_instance: {name!r} must be the "
-                                f"articulated user (seated_user_articulated.sdf)")
-        return DriverPorts(inputs={f"{name}.desired_state":
-                                   plant.get_desired_state_input_port(user)})
-    return hook
+def _check_user(station, name: str) -> None:
+    """The scripted user must be the articulated one (its PD set point is the station's
+    ``<name>.desired_state``)."""
+    plant, where = station.plant, station.scenario.source
+    if not plant.HasModelInstanceNamed(name):
+        raise ScenarioError(f"{where}: script.model_instance: no model instance named "
+                            f"{name!r} in the directives")
+    user = plant.GetModelInstanceByName(name)
+    if not plant.HasFrameNamed("mouth", user) or plant.num_actuated_dofs(user) < 3:
+        raise ScenarioError(f"{where}: script.model_instance: {name!r} must be the "
+                            f"articulated user (seated_user_articulated.sdf)")
 
 
 def _metrics(built: BuiltDiagram, R_WS: np.ndarray):
@@ -218,7 +214,8 @@ def build(scenario: FaceTrackingScenario, meshcat: Meshcat | None = None) -> Bui
     servo + logs (at the frame rate and at ``log_period``)."""
     name = scenario.script.model_instance
     builder = DiagramBuilder()
-    station = add_station(builder, scenario, pre_build=_user_ports(name))
+    station = add_station(builder, scenario)
+    _check_user(station, name)
     plant = station.plant
     user = plant.GetModelInstanceByName(name)
     head = builder.AddNamedSystem("head_motion", TrajectorySource(

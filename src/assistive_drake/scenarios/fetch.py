@@ -33,7 +33,6 @@ from pydrake.systems.framework import Context, DiagramBuilder
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
-from ..drivers import DriverPorts
 from ..hmi import GestureParams, GestureTrigger
 from ..parts import BuiltDiagram, add_logs, finish
 from ..perception import (ArmServoParams, ArmVisualServo, BaseServoParams, BaseVisualServo,
@@ -216,23 +215,14 @@ def _figure(built: BuiltDiagram):
     return figure
 
 
-def _user_ports(name: str):
-    """Pre-build hook: exports the user's PD set point as ``<name>.desired_state``."""
-    def hook(builder, station) -> DriverPorts:
-        user = _instance(station.plant, name, "script.model_instance", station.scenario.source)
-        return DriverPorts(inputs={f"{name}.desired_state":
-                                   station.plant.get_desired_state_input_port(user)})
-    return hook
-
-
 def build(scenario: FetchScenario, meshcat: Meshcat | None = None) -> BuiltDiagram:
     """Station (arm: kernel, hand: cascade, base: diff drive, base camera) + user script +
     pose estimator + gesture + VVS + servos + sequencer + logs."""
     where = scenario.source or scenario.name
     perception, planner = scenario.perception, scenario.planner
     builder = DiagramBuilder()
-    station = add_station(builder, scenario,
-                          pre_build=_user_ports(scenario.script.model_instance))
+    station = add_station(builder, scenario)
+    _instance(station.plant, scenario.script.model_instance, "script.model_instance", where)
     plant = station.plant
     if station.bottle is None:
         raise ScenarioError(f"{where}: bottle.model_instance: the fetch needs the bottle")

@@ -30,7 +30,6 @@ from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from ..analysis.slip_plots import plot_slip_run, slip_distances, slip_events
-from ..drivers import DriverPorts
 from ..drivers.gripper import min_holding_force
 from ..parts import BuiltDiagram, add_logs, finish
 from ..scenario import BOTTLE_FILL_MASS_KG, Scenario, ScenarioError
@@ -38,7 +37,7 @@ from ..station import add_station
 from ..validation import check_number
 
 __all__ = ["CONTROLLERS", "SCHEMA", "SlipLiftParams", "SlipScenario", "SlipTask",
-           "add_arguments", "add_lift", "apply_arguments", "build", "check", "export_lift",
+           "add_arguments", "add_lift", "apply_arguments", "build", "check",
            "lift_trajectory", "run_data"]
 
 #: ``--controller`` → the gripper driver's kind.
@@ -180,18 +179,10 @@ def add_lift(scenario: SlipScenario):
     return pre_finalize
 
 
-def export_lift(builder, station) -> DriverPorts:
-    """The ``pre_build`` hook: the lift PD's set point crosses the station's boundary."""
-    plant = station.plant
-    return DriverPorts(inputs={"lift.desired_state": plant.get_desired_state_input_port(
-        plant.GetModelInstanceByName("lift"))})
-
-
 def build(scenario: SlipScenario, meshcat: Meshcat | None = None) -> BuiltDiagram:
     """Station (gripper driver, lift) + lift trajectory and feed-forward + command + logs."""
     builder = DiagramBuilder()
-    station = add_station(builder, scenario, pre_finalize=add_lift(scenario),
-                          pre_build=export_lift)
+    station = add_station(builder, scenario, pre_finalize=add_lift(scenario))
     plant = station.plant
     source = builder.AddNamedSystem(
         "lift_trajectory", TrajectorySource(lift_trajectory(scenario.lift),
