@@ -9,7 +9,9 @@ directives:
 plant_config:
   time_step: 0.001
   discrete_contact_approximation: sap
-  contact_model: hydroelastic_with_fallback
+  # Point contact: the main job's and studies' default (DESIGN §6: with the bottle held,
+  # hydroelastic costs ~12x); hydroelastic_with_fallback is the validation option.
+  contact_model: point
 drivers:
   arm:
     model_instance: arm7

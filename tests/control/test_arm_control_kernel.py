@@ -306,3 +306,28 @@ def test_payload_input_keeps_a_held_mass_out_of_the_external_torque(plant):
                                                  plant.world_frame(), plant.world_frame())
     gravity = Jv.T @ [0.0, 0.0, -m * 9.81]  # the load's weight, as an external torque
     np.testing.assert_allclose(without, gravity, atol=0.02 + 0.03 * np.abs(gravity).max())
+
+
+def test_the_package_runs_without_the_jit():
+    """With numba disabled (as on a machine without it) the kernel runs the generic laws."""
+    import subprocess
+    import sys
+    code = ("import numpy as np\n"
+            "from assistive_drake.control import ArmControlKernel, kernel_jit\n"
+            "from kernel_fixtures import REST_Q, robot_plant\n"
+            "assert not kernel_jit.AVAILABLE\n"
+            "k = ArmControlKernel(robot_plant(), None, REST_Q)\n"
+            "assert not k._jit\n"
+            "c = k.CreateDefaultContext()\n"
+            "k.get_input_port_estimated_state().FixValue(c, np.r_[REST_Q, np.zeros(7)])\n"
+            "k.get_input_port_V_WT_commanded().FixValue(c, np.zeros(6))\n"
+            "k.get_input_port_applied_actuation().FixValue(c, np.zeros(7))\n"
+            "u = k.get_output_port_actuation().Eval(c)\n"
+            "assert np.all(np.isfinite(u)) and np.linalg.norm(u) > 1.0\n")  # gravity torques
+    import os
+    from pathlib import Path
+    env = {**os.environ, "ASSISTIVE_DRAKE_NO_JIT": "1",
+           "PYTHONPATH": str(Path(__file__).parent)}
+    proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                          text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
