@@ -96,7 +96,7 @@ def test_keyboard_mode_on_a_real_terminal():
 
     rx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     rx.bind(("127.0.0.1", 0))
-    rx.settimeout(10.0)
+    rx.settimeout(60.0)  # the child imports drake first: slow on a loaded 2-core machine
     master, slave = pty.openpty()
     proc = subprocess.Popen(
         [sys.executable, "-m", "assistive_drake.cli", "hmi-send", "--port",
@@ -110,7 +110,7 @@ def test_keyboard_mode_on_a_real_terminal():
         os.write(master, b" ")
         time.sleep(0.2)
         os.write(master, b"q")
-        assert proc.wait(timeout=10) == 0
+        assert proc.wait(timeout=30) == 0
         rx.settimeout(0.5)
         while True:
             try:
