@@ -150,8 +150,10 @@ def test_the_same_diagram_simulated_twice_repeats_its_run(built):
 def test_python_and_linear_finger_loops_give_the_same_verdicts(scenario):
     """The grasp diagram with the finger loop as Python systems (``loop: python``) and as
     Drake's C++ blocks (the default): the same verdict on the valid and the not-enclosed
-    placement, f_ext within 1 mN (the loops agree to rounding, which a second of closed-loop
-    contact amplifies to ≈ 0.1 mN)."""
+    placement, f_ext within 0.1 % (≈ 4 mN of 3.5 N). The loops agree to rounding (1e-9 in
+    tests/hand/test_finger_loop_blocks.py); a second of closed-loop contact amplifies that,
+    by how much depends on the trajectory: 0.1 mN with the controller plant's hand as welded
+    links, 1.5 mN (4e-4 relative) once it became one rigid body (the same M to 1e-12)."""
     runs = {}
     for loop in ("python", "linear"):
         hand = dataclasses.replace(scenario.drivers.hand, cascade=dataclasses.replace(
@@ -163,7 +165,8 @@ def test_python_and_linear_finger_loops_give_the_same_verdicts(scenario):
                       for name in ("valid", "not_enclosed")]
     for python, linear in zip(runs["python"], runs["linear"]):
         assert python.check == linear.check == python.truth.situation
-        np.testing.assert_allclose(linear.contact_force, python.contact_force, atol=1e-3)
+        np.testing.assert_allclose(linear.contact_force, python.contact_force, rtol=0,
+                                   atol=1e-3 * np.abs(python.contact_force).max())
 
 
 def random_placements(rng, n):
