@@ -36,12 +36,31 @@ def test_run_writes_replay(tmp_path):
 
 def test_bad_scenario_exits_2_with_one_line(tmp_path):
     bad = tmp_path / "bad.scenario.yaml"
-    bad.write_text("simulation: {duraton: 1}\n")
+    bad.write_text("diagram: drinking\nsimulation: {duraton: 1}\n")
     proc = subprocess.run(CLI + ["run", str(bad)], capture_output=True, text=True)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in proc.stderr
     assert lines[0].startswith("error: ") and "simulation.duraton: unknown key" in lines[0]
+
+
+@pytest.mark.parametrize("body,fragment", [
+    ("drivers: {arm: {impedance: {}}}\n", "drivers.arm.impedance: unknown key"),
+    ("drivers: {arm: {model_instance: arm9, hold: {}}}\n",
+     "drivers.arm.model_instance: no model instance named 'arm9'"),
+    ("simulation: {duration: 1}\n", "diagram: required"),
+])
+def test_bad_driver_or_instance_exits_2_with_one_line(tmp_path, body, fragment):
+    bad = tmp_path / "bad.scenario.yaml"
+    head = "" if fragment.startswith("diagram") else "diagram: drinking\n"
+    bad.write_text(head + "directives:\n- add_directives:\n"
+                   "    file: package://assistive_drake/drinking.dmd.yaml\n" + body)
+    proc = subprocess.run(CLI + ["run", str(bad), "--no-html", "--duration", "0.01"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in proc.stderr
+    assert fragment in lines[0]
 
 
 @pytest.mark.parametrize("args,fragment", [
@@ -86,10 +105,10 @@ def test_render(tmp_path, capsys):
     if shutil.which("dot"):
         text = target.read_text()
         assert text.lstrip().startswith("<?xml") and "<svg" in text
-        assert "arm_hold" in text and "hand_hold" in text  # the station's drivers
+        assert "station" in text and "arm.X_WT" in text  # the station and its ports
     else:
         assert "apt-get install graphviz" in out
-        assert "arm_hold" in target.with_suffix(".dot").read_text()
+        assert "arm.X_WT" in target.with_suffix(".dot").read_text()
 
 
 def test_console_script_is_installed():
