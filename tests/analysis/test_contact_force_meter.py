@@ -5,6 +5,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from assistive_drake.analysis.contact_force_meter import ContactForceMeter
+import copy
 import dataclasses
 
 from assistive_drake.scenario import BOTTLE_FILL_MASS_KG
@@ -14,7 +15,11 @@ from assistive_drake.station import add_station
 @pytest.mark.parametrize("fill", ["half", "full"])
 def test_resting_bottle_weighs_on_the_table(drinking, fill):
     builder = DiagramBuilder()
-    scenario = dataclasses.replace(drinking,
+    # Hydroelastic, as the meter was validated: with point contact (the drinking file's
+    # default) the resting bottle's few contact points still ring at 0.5 s (5.58 N for 5.40).
+    plant_config = copy.copy(drinking.plant_config)
+    plant_config.contact_model = "hydroelastic_with_fallback"
+    scenario = dataclasses.replace(drinking, plant_config=plant_config,
                                    bottle=dataclasses.replace(drinking.bottle, fill=fill))
     station = add_station(builder, scenario)  # the drinking file's drivers: arm and hand hold
     plant = station.plant
