@@ -294,7 +294,7 @@ def make_robot_plant(station: Station, *, hand_joints: bool = True, payload_fram
     robot = MultibodyPlant(time_step=time_step)
     robot.set_name(f"{scene.GetModelInstanceName(station.arm)}_controller_plant")
     parser = make_parser(robot)
-    directives = {d.add_model.name: d.add_model for d in _flat_directives(station.scenario)
+    directives = {d.add_model.name: d.add_model for d in flat_directives(station.scenario)
                   if d.add_model is not None}
     previous = None
     for instance in (station.arm, station.hand):
@@ -353,7 +353,8 @@ def robot_instances(station: Station, *, hand_joints: bool = True) -> list:
     return [i for i in (station.arm, hand) if i is not None]
 
 
-def _flat_directives(scenario: Scenario):
+def flat_directives(scenario: Scenario):
+    """The scenario's model directives with every ``add_directives`` expanded."""
     return FlattenModelDirectives(
         ModelDirectives(directives=scenario.directives), package_map()).directives
 

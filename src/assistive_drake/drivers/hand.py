@@ -18,7 +18,6 @@ import dataclasses
 import typing
 
 import numpy as np
-from pydrake.multibody.parsing import FlattenModelDirectives, ModelDirectives
 from pydrake.systems.framework import DiagramBuilder, InputPort, OutputPort
 from pydrake.systems.primitives import (Demultiplexer, LinearSystem, MatrixGain, Multiplexer,
                                         Saturation)
@@ -114,20 +113,14 @@ def add_hand_driver(builder: DiagramBuilder, station, config: HandDriver) -> Dri
 
 def hand_model_url(station) -> str:
     """The model file of the station's hand (its directive's ``file``)."""
+    from ..station import flat_directives
     scenario = station.scenario
-    name = plant_name = station.plant.GetModelInstanceName(station.hand)
-    flat = FlattenModelDirectives(ModelDirectives(directives=scenario.directives),
-                                  _package_map()).directives
-    for d in flat:
-        if d.add_model is not None and d.add_model.name == plant_name:
+    name = station.plant.GetModelInstanceName(station.hand)
+    for d in flat_directives(scenario):
+        if d.add_model is not None and d.add_model.name == name:
             return d.add_model.file
     raise ScenarioError(f"{scenario.source}: drivers.hand.model_instance: no model named "
                         f"{name!r} in the directives")
-
-
-def _package_map():
-    from ..scenario import package_map
-    return package_map()
 
 
 def _add_cascade(builder, station, params: HandCascadeParams) -> DriverPorts:
