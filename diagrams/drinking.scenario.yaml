@@ -1,7 +1,11 @@
-# The drinking task of the BrainGate2/DLR study (Vogel et al. 2015): arm and five-finger hand
-# on the table edge, a half-full 0.5 L bottle on the table, the user seated across.
-# Until the assistive planner lands, the arm is held by gravity compensation + joint damping.
-description: drinking scene (arm held, hand open, bottle resting)
+# The drinking task of the BrainGate2/DLR study (Vogel et al. 2015, §6.3, Fig. 13): a person
+# with tetraplegia drives the arm and hand through an intracortical BCI and the assistive
+# planner does the rest. The simulated participant (96 channels) steers the hand parallel to
+# the table (the Kalman decoder's 2-D velocity) and imagines a firm grasp to trigger (LDA);
+# the trigger starts the skill the situation calls for: grasp at the bottle, drink near the
+# mouth, release above the table.
+#   assistive-drake run drinking            → out/drinking/{replay.html,timeline.png,metrics.json}
+description: the drinking task (simulated BCI participant, assistive planner)
 diagram: drinking
 directives:
 - add_directives:
@@ -15,20 +19,65 @@ plant_config:
 drivers:
   arm:
     model_instance: arm7
-    hold:
-      damping: [8.0, 8.0, 4.0, 4.0, 1.0, 1.0, 0.3]   # N·m·s/rad per joint
+    kernel:
+      impedance:
+        translational_stiffness: 1500.0   # N/m (the grasp scenario's)
+        rotational_stiffness: 100.0       # N·m/rad
+        damping_ratio: 0.7
+      walls:
+        box_min: [-0.60, -0.30, 0.70]     # world, m: the table's work space
+        box_max: [0.75, 0.40, 1.30]
+        table_z: 0.78                     # the TCP stays 3 cm above the table top
+        head_center: [0.93, 0.0, 1.20]    # keep-out sphere around the user's head
+        head_radius: 0.20
+      integrator:
+        speed_limit: 0.25                 # m/s
   hand:
     model_instance: hand5
-    hold:
-      stiffness: 0.5                                 # N·m/rad, holds the hand open
-      damping: 0.005                                 # N·m·s/rad
+    cascade:
+      loop: linear                        # the 1 kHz finger loop in Drake's C++ blocks
+      cascade:
+        kp: [1.0, 0.5, 0.25]
+        kd: [0.02, 0.016, 0.002]
+        thumb_gain_scale: 4.0
+        k_t: 0.25
+        k_j: 0.0001
+      drive:
+        time_constant: 0.002
+      sensor:
+        noise_std: 0.001
+      driver:
+        object_diameter: 0.072            # m: the bottle
+        grasp_force: 2.0                  # N per fingertip
+        closing_speed: 2.0                # rad/s
+        period: 0.005
+      check:
+        gamma_lim_deg: 10.0
+        f_lim_low: -0.25
+        f_lim_high: 0.35
+        contact_force: 0.6
+        min_valid_fingers: 3
+        gamma_out_deg: 55.0
+        estimate_period: 0.005
 bottle:
   model_instance: bottle
   fill: half
+hmi:
+  participant:
+    decoder: decoders/decoder_2d.npz      # assistive-drake calibrate --dims 2 --out diagrams/decoders/
+planner:
+  assistance: true                        # false: the trigger only toggles the hand
+  params:
+    drink_offset: [-0.14, 0.0, -0.11]     # TCP relative to the mouth: the bottle's top at the lips
+task:
+  object: bottle
+  start_distance: 0.15                    # m: the open hand starts behind the bottle
+  place_tolerance_m: 0.04
+perception:
+  face_tracker: false                     # true: the mouth from the stereo face tracker
 simulation:
-  duration: 10.0
+  duration: 150.0                         # s at most: the run ends when the task is done
   seed: 0
-  target_realtime_rate: 0.0
 recording:
   html: true
   publish_period: 0.04

@@ -128,15 +128,36 @@ def _cmd_run(args) -> int:
     written = [write_metrics(result.metrics, out / "metrics.json")]
     if built.figure is not None:
         written.append(save_figure(built.figure(result.simulator.get_context()),
-                                   out / "figure.png"))
+                                   out / f"{built.figure_name}.png"))
     if scenario.recording.html:
         written.append(write_html(built, out / "replay.html"))
+    svg = _write_svg(built.diagram.GetGraphvizString(max_depth=1), out / "diagram.svg")
+    if svg is not None:
+        written.append(svg)
     m = result.metrics
+    if built.summary is not None:
+        for line in built.summary(m):
+            print(line)
     print(f"{scenario.name}: simulated {m['sim_time_s']:.2f} s in {m['wall_time_s']:.2f} s "
           f"(realtime factor {m['realtime_factor']:.2f})")
     for path in written:
         print(f"wrote {path}")
     return 0
+
+
+def _write_svg(dot_text: str, target: Path) -> Path | None:
+    """The Graphviz SVG of ``dot_text`` at ``target`` (None, and a note, without ``dot``)."""
+    dot = shutil.which("dot")
+    if dot is None:
+        print("note: Graphviz `dot` is not installed: no diagram.svg (apt-get install graphviz)")
+        return None
+    svg = subprocess.run([dot, "-Tsvg"], input=dot_text, capture_output=True, text=True)
+    if svg.returncode != 0:
+        print(f"note: dot failed, no {target.name}: {svg.stderr.strip()[:200]}")
+        return None
+    target.parent.mkdir(parents=True, exist_ok=True)
+    target.write_text(svg.stdout)
+    return target
 
 
 def _cmd_render(args) -> int:

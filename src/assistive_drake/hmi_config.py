@@ -1,7 +1,7 @@
 """``hmi:`` of a scenario file: which human–machine interface drives the diagram.
 
 Exactly one kind: ``participant`` (simulated intracortical participant + Kalman decoder + LDA
-trigger from a decoder file), ``scripted``, ``switch`` (sip-and-puff), ``voice`` (fuzzy
+trigger from a decoder file), ``ideal`` (the participant's intention itself), ``scripted``, ``switch`` (sip-and-puff), ``voice`` (fuzzy
 command interpreter) or ``udp`` (a real decoder or joystick process over the network).
 :func:`assistive_drake.parts.add_hmi` adds it.
 """
@@ -11,10 +11,11 @@ import dataclasses
 import typing
 
 from .drivers.common import one_kind
-from .hmi import FuzzyParams, SimulatedParticipantParams, SwitchParams, UdpHmiParams
+from .hmi import (FuzzyParams, ParticipantParams, SimulatedParticipantParams, SwitchParams,
+                  UdpHmiParams)
 from .validation import ScenarioError, check_number
 
-__all__ = ["HmiConfig", "ParticipantHmi", "ScriptedHmi", "ScriptedHmiEntry"]
+__all__ = ["HmiConfig", "IdealHmi", "ParticipantHmi", "ScriptedHmi", "ScriptedHmiEntry"]
 
 
 @dataclasses.dataclass
@@ -26,6 +27,16 @@ class ParticipantHmi:
     """Use the Kalman filter's steady-state gain (DARE) instead of the full filter."""
     participant: typing.Optional[SimulatedParticipantParams] = None
     """The participant; default: the one the decoder was calibrated on."""
+
+
+@dataclasses.dataclass
+class IdealHmi:
+    """The simulated participant's intention itself, without neurons or decoder: an ideal
+    HMI that commands exactly what the participant means (the scripted reference of a
+    task)."""
+    intent: ParticipantParams = dataclasses.field(default_factory=ParticipantParams)
+    dims: int = 2
+    """Velocity components passed on: 2 (x, y) or 3."""
 
 
 @dataclasses.dataclass
@@ -44,12 +55,13 @@ class ScriptedHmi:
 @dataclasses.dataclass
 class HmiConfig:
     participant: typing.Optional[ParticipantHmi] = None
+    ideal: typing.Optional[IdealHmi] = None
     scripted: typing.Optional[ScriptedHmi] = None
     switch: typing.Optional[SwitchParams] = None
     voice: typing.Optional[FuzzyParams] = None
     udp: typing.Optional[UdpHmiParams] = None
 
-    KINDS = ("participant", "scripted", "switch", "voice", "udp")
+    KINDS = ("participant", "ideal", "scripted", "switch", "voice", "udp")
 
     def kind(self, where: str = "", key: str = "hmi") -> str:
         return one_kind(self, self.KINDS, where, key)
@@ -59,6 +71,11 @@ class HmiConfig:
         if kind == "participant" and not self.participant.decoder:
             raise ScenarioError(f"{where}: {key}.participant.decoder: expected the path of a "
                                 f"decoder file (assistive-drake calibrate --out FILE)")
+        if kind == "ideal":
+            if self.ideal.dims not in (2, 3):
+                raise ScenarioError(f"{where}: {key}.ideal.dims: expected 2 or 3, got "
+                                    f"{self.ideal.dims}")
+            self.ideal.intent.check(where, f"{key}.ideal.intent")
         if kind == "scripted":
             dims = {len(e.velocity) for e in self.scripted.entries}
             if not self.scripted.entries or len(dims) != 1 or dims - {2, 3}:

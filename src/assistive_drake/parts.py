@@ -113,6 +113,14 @@ class BuiltDiagram:
     """``metrics(initial_context, final_context)`` → scenario-specific numbers."""
     figure: Callable[[Context], Figure] | None = None
     """``figure(final_context)`` → the run's figure, drawn from the diagram's logs."""
+    figure_name: str = "figure"
+    """The figure's file name, without ``.png`` (the drinking task's: ``timeline``)."""
+    done: Callable[[Context], bool] | None = None
+    """``done(context)`` → True once the task is over: the run may stop before its duration."""
+    status: Callable[[Context], str] | None = None
+    """``status(context)`` → a few words for the progress bar (e.g. the running skill)."""
+    summary: Callable[[dict], list[str]] | None = None
+    """``summary(metrics)`` → the lines the CLI prints at the end of a run."""
     build_time_s: float = 0.0
 
     def create_context(self) -> Context:
@@ -166,13 +174,16 @@ def add_hmi(builder: DiagramBuilder, config, *, where: str = "",
     """Adds the HMI that ``config`` (:class:`~assistive_drake.hmi_config.HmiConfig`) selects.
 
     Systems are named ``participant``, ``kalman_decoder``, ``trigger_classifier`` (the
-    simulated BCI), or ``hmi`` (every other kind).
+    simulated BCI), ``participant_intent``, ``ideal_velocity`` (the ideal HMI: the intention
+    itself; its trigger is the intended one, a level), or ``hmi`` (every other kind).
     """
     from pathlib import Path
 
-    from .hmi import (FuzzyCommandInterpreter, KalmanVelocityDecoder, ScriptedHmiSource,
-                      SimulatedParticipant, SwitchHmiSource, TriggerClassifier, UdpHmiSource,
-                      load_decoder)
+    from pydrake.systems.primitives import MatrixGain
+
+    from .hmi import (FuzzyCommandInterpreter, KalmanVelocityDecoder, ParticipantIntent,
+                      ScriptedHmiSource, SimulatedParticipant, SwitchHmiSource,
+                      TriggerClassifier, UdpHmiSource, load_decoder)
     from .validation import ScenarioError
     kind = config.kind(where)
     if kind == "participant":
@@ -205,6 +216,17 @@ def add_hmi(builder: DiagramBuilder, config, *, where: str = "",
                         "p_WG": participant.get_input_port_p_WG(),
                         "trigger_cue": participant.get_input_port_trigger_cue()},
                        dims=decoder_file.decoder.dims)
+    if kind == "ideal":
+        c = config.ideal
+        intent = builder.AddNamedSystem("participant_intent", ParticipantIntent(c.intent))
+        select = builder.AddNamedSystem("ideal_velocity", MatrixGain(np.eye(3)[:c.dims]))
+        builder.Connect(intent.get_output_port_velocity_intended(), select.get_input_port())
+        return HmiPart(kind, select.get_output_port(),
+                       intent.get_output_port_trigger_intended(),
+                       {"participant_intent": intent, "ideal_velocity": select},
+                       {"p_WT": intent.get_input_port_p_WT(),
+                        "p_WG": intent.get_input_port_p_WG(),
+                        "trigger_cue": intent.get_input_port_trigger_cue()}, dims=c.dims)
     if kind == "scripted":
         c = config.scripted
         system = ScriptedHmiSource([e.t for e in c.entries], [e.velocity for e in c.entries],

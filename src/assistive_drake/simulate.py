@@ -31,7 +31,8 @@ def simulate(built: BuiltDiagram, duration: float | None = None, *,
              target_realtime_rate: float | None = None) -> RunResult:
     """Simulates ``built`` for ``duration`` seconds (default: the scenario's).
 
-    Shows a tqdm bar over simulated time. If the diagram has a Meshcat visualizer and
+    Shows a tqdm bar over simulated time (with ``built.status``, e.g. the running skill).
+    The run stops early once ``built.done`` says the task is over. If the diagram has a Meshcat visualizer and
     ``record`` (default: the scenario's ``recording.html``) the run is recorded, and the
     recording is published so that :func:`write_html` can save it.
     """
@@ -62,6 +63,10 @@ def simulate(built: BuiltDiagram, duration: float | None = None, *,
             simulator.AdvanceTo(t_next)
             bar.update(t_next - t)
             t = t_next
+            if built.status is not None and progress:
+                bar.set_postfix_str(built.status(context), refresh=False)
+            if built.done is not None and built.done(context):
+                break
     wall = time.perf_counter() - start
     if visualizer is not None:
         visualizer.StopRecording()

@@ -23,7 +23,7 @@ from . import kernel_jit
 from .cartesian_impedance_controller import (CartesianImpedanceParams, impedance_stiffness,
                                              impedance_torque, limit_torque)
 from .collision_detector import CONTACT, CollisionDetectorParams, detector_step
-from .desired_pose_integrator import (STATE_SIZE as INTEGRATOR_STATE_SIZE,
+from .desired_pose_integrator import (STATE_SIZE as INTEGRATOR_STATE_SIZE, release_blocked,
                                       DesiredPoseIntegratorParams, desired_pose_initial_state,
                                       desired_pose_step)
 from .momentum_observer import MomentumObserverParams, observer_initial_state, observer_step
@@ -72,6 +72,7 @@ def ArmControlKernel_(T):
             - V_WT_commanded
             - applied_actuation
             - payload_kg (optional)
+            - release_block (optional)
             output_ports:
             - actuation
             - X_WT
@@ -208,6 +209,7 @@ def ArmControlKernel_(T):
             self._command = self.DeclareVectorInputPort(name="V_WT_commanded", size=6)
             self._applied = self.DeclareVectorInputPort(name="applied_actuation", size=n)
             self._payload = self.DeclareVectorInputPort(name="payload_kg", size=1)
+            self._release = self.DeclareVectorInputPort(name="release_block", size=1)
             self._payload_index = self.DeclareNumericParameter(
                 model_vector=BasicVector_[T]([imp.payload_kg]))
             model = np.concatenate([desired_pose_initial_state([1.0] + [0.0] * 6),
@@ -268,6 +270,9 @@ def ArmControlKernel_(T):
 
         def get_input_port_payload_kg(self):
             return self._payload
+
+        def get_input_port_release_block(self):
+            return self._release
 
         def get_output_port_actuation(self):
             return self._outputs["actuation"]
@@ -407,6 +412,7 @@ def ArmControlKernel_(T):
             p = self._params
             k, X_WT, _, f_V, _, _ = self._kinematics.Eval(context)
             xd = self._xd(context)
+            release_blocked(xd, self._release, context)
             if self._jit:
                 discrete_state.get_mutable_vector(self._index).SetFromVector(
                     kernel_jit.kernel_update(

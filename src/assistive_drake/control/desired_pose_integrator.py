@@ -60,6 +60,13 @@ def desired_pose_initial_state(X_WT) -> np.ndarray:
     return np.concatenate([X_WT, X_WT[:6] * 0.0])
 
 
+def release_blocked(state, port, context) -> None:
+    """Clears the blocked direction in ``state`` (the integrator's, first in the vector) in
+    place while the optional ``release_block`` input ``port`` is ≥ 0.5."""
+    if port.HasValue(context) and _value(port.Eval(context)[0]) >= 0.5:
+        state[10:13] = 0.0
+
+
 def desired_pose_step(state, X_WT, V_WT_commanded, f_V, collision,
                       p: DesiredPoseIntegratorParams) -> np.ndarray:
     """The law of :class:`DesiredPoseIntegrator` (eqs. D5, D6 and the reflexes), one period.
@@ -180,6 +187,7 @@ def DesiredPoseIntegrator_(T):
             - X_WT
             - wall_wrench
             - collision
+            - release_block (optional)
             output_ports:
             - X_WT_desired
             - rejected_inputs
@@ -197,7 +205,9 @@ def DesiredPoseIntegrator_(T):
         ``[level, d_x, d_y, d_z]`` from the :class:`CollisionDetector`, d the unit direction
         of the estimated external force. Level 1 (contact): at its onset the desired pose is
         set to the measured pose (stop), and commands into the contact (v·d < 0) are dropped
-        — also after the contact ends, until a command moves away from it (v·d > 0).
+        — also after the contact ends, until a command moves away from it (v·d > 0), or until
+        the optional ``release_block`` input is ≥ 0.5 (the planner's word that the contact is
+        resolved: e.g. the bottle the hand pushed is now held by a valid grasp).
         Level 2 (collision): the desired pose retracts along d at the retract speed for the
         retract distance, then holds; commands are ignored. ``X_WT_desired`` is
         ``[qw, qx, qy, qz, x, y, z]``, the first part of the state, set to the measured pose at
@@ -212,6 +222,7 @@ def DesiredPoseIntegrator_(T):
             self._pose = self.DeclareVectorInputPort(name="X_WT", size=7)
             self._wrench = self.DeclareVectorInputPort(name="wall_wrench", size=6)
             self._collision = self.DeclareVectorInputPort(name="collision", size=4)
+            self._release = self.DeclareVectorInputPort(name="release_block", size=1)
             # One state group (Linearize needs that): [X_WT_desired (7), rejected count,
             # reflex latched (0/1), retracted distance, blocked direction (3)].
             self._index = self.DeclareDiscreteState(
@@ -241,6 +252,9 @@ def DesiredPoseIntegrator_(T):
         def get_input_port_collision(self):
             return self._collision
 
+        def get_input_port_release_block(self):
+            return self._release
+
         def get_output_port_X_WT_desired(self):
             return self._desired
 
@@ -258,8 +272,10 @@ def DesiredPoseIntegrator_(T):
                 desired_pose_initial_state(self._pose.Eval(context)))
 
         def _update(self, context, discrete_state):
+            state = context.get_discrete_state(self._index).CopyToVector()
+            release_blocked(state, self._release, context)
             discrete_state.get_mutable_vector(self._index).SetFromVector(desired_pose_step(
-                context.get_discrete_state(self._index).CopyToVector(), self._pose.Eval(context),
+                state, self._pose.Eval(context),
                 self._command.Eval(context), self._wrench.Eval(context)[3:],
                 self._collision.Eval(context), self._params))
 

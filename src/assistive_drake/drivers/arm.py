@@ -111,7 +111,8 @@ def _add_fused_kernel(builder, robot, state, actuation, applied, q0, params) -> 
         "wall_wrench", "active_walls", "rejected_inputs", "actuation")}
     return DriverPorts(
         inputs={"V_WT_commanded": kernel.get_input_port_V_WT_commanded(),
-                "payload_kg": kernel.get_input_port_payload_kg()},
+                "payload_kg": kernel.get_input_port_payload_kg(),
+                "release_block": kernel.get_input_port_release_block()},
         outputs=outputs, systems={"arm_control_kernel": kernel})
 
 
@@ -135,7 +136,8 @@ class ControlKernel:
         # One exported payload input reaches both: the payload is part of each one's model.
         inputs = {"V_WT_commanded": self.V_WT_commanded,
                   "payload_kg": [self.impedance.get_input_port_payload_kg(),
-                                 self.observer.get_input_port_payload_kg()]}
+                                 self.observer.get_input_port_payload_kg()],
+                  "release_block": self.integrator.get_input_port_release_block()}
         tcp, walls, detector = self.tcp, self.walls, self.detector
         return DriverPorts(
             inputs=inputs,

@@ -49,6 +49,31 @@ class GraspPlacement:
             check_number(where, f"{key}.{name}", getattr(self, name), low=-limit, high=limit)
 
 
+def probe_station(scenario, object_instance: str, where: str = ""):
+    """The scene's plant alone (no drivers, no scene graph), with ``plant``, ``arm``,
+    ``hand`` and ``bottle`` (the object to grasp): enough for :func:`nominal_grasp_pose` and
+    :func:`solve_arm_ik`."""
+    from pydrake.multibody.parsing import ModelDirectives, ProcessModelDirectives
+    from pydrake.multibody.plant import MultibodyPlant
+
+    from ..station import make_parser
+    from ..validation import ScenarioError
+    plant = MultibodyPlant(scenario.plant_config.time_step)
+    ProcessModelDirectives(ModelDirectives(directives=scenario.directives), plant,
+                           make_parser(plant))
+    plant.Finalize()
+    names = (scenario.drivers.arm.model_instance, scenario.drivers.hand.model_instance,
+             object_instance)
+    for name in names:
+        if not plant.HasModelInstanceNamed(name):
+            raise ScenarioError(f"{where or scenario.source}: no model instance {name!r} in "
+                                f"the directives (the {scenario.diagram} diagram needs the "
+                                f"arm, the hand and the object)")
+    arm, hand, bottle = (plant.GetModelInstanceByName(n) for n in names)
+    return dataclasses.make_dataclass("Probe", ["plant", "arm", "hand", "bottle"])(
+        plant, arm, hand, bottle)
+
+
 def nominal_grasp_pose(station) -> RigidTransform:
     """X_WT of the aligned grasp: TCP on the bottle's axis at its centre, hand x up, hand z
     (approach) horizontal from the arm's base toward the bottle."""

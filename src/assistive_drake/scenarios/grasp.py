@@ -21,8 +21,6 @@ import dataclasses
 
 import numpy as np
 from pydrake.geometry import Meshcat
-from pydrake.multibody.parsing import ModelDirectives, ProcessModelDirectives
-from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Context, DiagramBuilder
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
@@ -30,11 +28,12 @@ from pydrake.trajectories import PiecewisePolynomial
 from ..control import VelocityProfileSource
 from ..hand import FINGERS, GraspPayload, GraspPayloadParams, GraspState, HandMode
 from ..hand.grasp_placement import (GraspPlacement, PlacementRun, placement_poses,
-                                    run_placement, set_placement, solve_arm_ik)
+                                    probe_station, run_placement, set_placement,
+                                    solve_arm_ik)
 from ..hand.grasp_truth import bottle_in_hand
 from ..parts import BuiltDiagram, add_logs, finish
 from ..scenario import BOTTLE_FILL_MASS_KG, Scenario, ScenarioError
-from ..station import add_station, make_parser
+from ..station import add_station
 from ..validation import check_number
 
 __all__ = ["GraspPlacement", "GraspScenario", "GraspScript", "PlacementRun", "SCHEMA",
@@ -160,19 +159,7 @@ def apply_arguments(scenario: GraspScenario, args) -> GraspScenario:
 
 def _probe(scenario: GraspScenario):
     """The scene's plant alone (no drivers, no scene graph): enough for the IK."""
-    plant = MultibodyPlant(scenario.plant_config.time_step)
-    ProcessModelDirectives(ModelDirectives(directives=scenario.directives), plant,
-                           make_parser(plant))
-    plant.Finalize()
-    names = (scenario.drivers.arm.model_instance, scenario.drivers.hand.model_instance,
-             scenario.bottle.model_instance)
-    for name in names:
-        if not plant.HasModelInstanceNamed(name):
-            raise ScenarioError(f"{scenario.source}: no model instance {name!r} in the "
-                                f"directives (the grasp diagram needs the arm, hand and bottle)")
-    arm, hand, bottle = (plant.GetModelInstanceByName(n) for n in names)
-    return dataclasses.make_dataclass("Probe", ["plant", "arm", "hand", "bottle"])(
-        plant, arm, hand, bottle)
+    return probe_station(scenario, scenario.bottle.model_instance)
 
 
 def start_posture(scenario: GraspScenario, placement: GraspPlacement | None = None,

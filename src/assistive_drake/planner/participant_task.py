@@ -1,0 +1,176 @@
+"""What the simulated participant is trying to do next: the task's sub-goals, in order."""
+
+# No `from __future__ import annotations`: yaml_load_typed reads the real field types.
+import dataclasses
+import typing
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from ..validation import ScenarioError, check_choice, check_number
+
+__all__ = ["DRINKING_SUBGOALS", "MANUAL_DRINKING_SUBGOALS", "PICK_PLACE_SUBGOALS", "ParticipantTask", "SubGoal"]
+
+
+@dataclasses.dataclass
+class SubGoal:
+    name: str = ""
+    goal: str = "object"
+    """Where the participant steers the TCP: ``object``, ``mouth`` (the drink pose), ``place``
+    (above the place target) or ``here`` (stay)."""
+    cue: bool = True
+    """Trigger once the TCP is at the goal (the participant's trigger radius)."""
+    wait_s: float = 0.0
+    """The cue comes only this long after the sub-goal began (e.g. drinking for a while)."""
+    until: typing.List[str] = dataclasses.field(default_factory=list)
+    """The sub-goal is done when the planner enters one of these modes (modes the planner
+    does not have are left out; at least one must exist)…"""
+    at_m: float = 0.0
+    """…or when the TCP is this close to the goal (0: not used)…"""
+    for_s: float = 0.0
+    """…or when it has lasted this long, s (0: not used). None of the three: the last one."""
+
+
+DRINKING_SUBGOALS = [
+    SubGoal("align with the bottle, trigger the grasp", "object", until=["lift"]),
+    SubGoal("bring it to the mouth, trigger the drink", "mouth", until=["drink_tilt"]),
+    SubGoal("drink, then trigger back", "mouth", wait_s=8.0,
+            until=["drink_untilt", "back_off"]),
+    SubGoal("move above the table, trigger the release", "place", until=["release"]),
+    SubGoal("done: rest", "here", cue=False),
+]
+
+MANUAL_DRINKING_SUBGOALS = [
+    SubGoal("align with the bottle, close the hand", "object", until=["hold"]),
+    SubGoal("lift it and bring it to the mouth", "mouth", cue=False, at_m=0.03),
+    SubGoal("hold it there (no drink skill: it stays upright)", "mouth", cue=False, for_s=8.0),
+    SubGoal("put it back on the table, open the hand", "place", until=["open"]),
+    SubGoal("done: rest", "here", cue=False),
+]
+
+PICK_PLACE_SUBGOALS = [
+    SubGoal("align with the object, trigger the grasp", "object", until=["lift", "hold"]),
+    SubGoal("move above the goal, trigger the release", "place", until=["release", "open"]),
+    SubGoal("done: rest", "here", cue=False),
+]
+
+
+class ParticipantTask(LeafSystem):
+    """The simulated participant's task knowledge: its current sub-goal from the planner's mode.
+
+    .. pydrake_system::
+
+        name: ParticipantTask
+        input_ports:
+        - mode
+        - targets
+        - X_WT
+        output_ports:
+        - p_WG
+        - trigger_cue
+        - subgoal
+
+    Sub-goal k (a :class:`SubGoal`) is done when the planner's ``mode`` enters one of its
+    ``until`` modes; a failed grasp (back to MOVE) leaves it as it is, so the participant
+    tries again. ``p_WG`` is the sub-goal's point from the planner's ``targets`` [object,
+    drink pose, place] — with ``planar`` (2-D control) at the TCP's own height, since the
+    participant only steers parallel to the table — or the TCP itself (``here``);
+    ``trigger_cue`` is 1 when the sub-goal wants a trigger and ``wait_s`` has passed.
+    ``subgoal`` is k. The participant (:class:`~assistive_drake.hmi.ParticipantIntent`)
+    steers toward ``p_WG`` and triggers when there. k and the sub-goal's start time are
+    discrete state, updated every ``period``.
+    """
+
+    def __init__(self, subgoals: list[SubGoal], mode_names: list[str], *, planar: bool = True,
+                 period: float = 0.02):
+        super().__init__()
+        if not subgoals:
+            raise ScenarioError("ParticipantTask: expected at least one sub-goal")
+        for i, g in enumerate(subgoals):
+            check_choice("ParticipantTask", f"subgoals[{i}].goal", g.goal,
+                         ("object", "mouth", "place", "here"))
+            check_number("ParticipantTask", f"subgoals[{i}].wait_s", g.wait_s, low=0.0)
+            check_number("ParticipantTask", f"subgoals[{i}].at_m", g.at_m, low=0.0)
+            check_number("ParticipantTask", f"subgoals[{i}].for_s", g.for_s, low=0.0)
+            if g.until and not any(m in mode_names for m in g.until):
+                raise ScenarioError(f"ParticipantTask: subgoals[{i}].until: the planner has "
+                                    f"none of the modes {', '.join(g.until)} (modes: "
+                                    f"{', '.join(mode_names)})")
+        self._goals = list(subgoals)
+        self._until = [{mode_names.index(m) for m in g.until if m in mode_names}
+                       for g in subgoals]
+        self._planar = planar
+        self._mode = self.DeclareVectorInputPort("mode", 1)
+        self._targets = self.DeclareVectorInputPort("targets", 9)
+        self._X_WT = self.DeclareVectorInputPort("X_WT", 7)
+        self._state = self.DeclareDiscreteState(np.array([0.0, 0.0]))  # [k, t_start]
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self._p_WG = self.DeclareVectorOutputPort("p_WG", 3, self._calc_goal)
+        self._cue = self.DeclareVectorOutputPort("trigger_cue", 1, self._calc_cue)
+        self._k = self.DeclareVectorOutputPort(
+            "subgoal", 1, lambda c, o: o.SetAtIndex(0, self._x(c)[0]),
+            prerequisites_of_calc={self.xd_ticket()})
+
+    @property
+    def subgoals(self) -> list[SubGoal]:
+        return list(self._goals)
+
+    def get_input_port_mode(self):
+        return self._mode
+
+    def get_input_port_targets(self):
+        return self._targets
+
+    def get_input_port_X_WT(self):
+        return self._X_WT
+
+    def get_output_port_p_WG(self):
+        return self._p_WG
+
+    def get_output_port_trigger_cue(self):
+        return self._cue
+
+    def get_output_port_subgoal(self):
+        return self._k
+
+    def subgoal(self, context) -> SubGoal:
+        return self._goals[int(self._x(context)[0])]
+
+    def _x(self, context):
+        return context.get_discrete_state(self._state).get_value()
+
+    def _update(self, context, discrete_state):
+        k, t0 = self._x(context)
+        k = int(k)
+        if k + 1 >= len(self._goals):
+            return
+        g, t = self._goals[k], context.get_time()
+        done = int(round(self._mode.Eval(context)[0])) in self._until[k]
+        if g.at_m > 0 and not done:
+            p_WT = self._X_WT.Eval(context)[4:7]
+            done = np.linalg.norm(self._goal(context, g, p_WT) - p_WT) < g.at_m
+        if g.for_s > 0 and not done:
+            done = t - t0 >= g.for_s
+        if done:
+            discrete_state.set_value(self._state, [k + 1.0, t])
+
+    def _goal(self, context, goal: SubGoal, p_WT) -> np.ndarray:
+        if goal.goal == "here":
+            return p_WT.copy()
+        i = ("object", "mouth", "place").index(goal.goal)
+        p = self._targets.Eval(context)[3 * i:3 * i + 3].copy()
+        if not np.all(np.isfinite(p)):
+            return p_WT.copy()
+        if self._planar:
+            p[2] = p_WT[2]
+        return p
+
+    def _calc_goal(self, context, output):
+        goal = self._goals[int(self._x(context)[0])]
+        output.SetFromVector(self._goal(context, goal, self._X_WT.Eval(context)[4:7]))
+
+    def _calc_cue(self, context, output):
+        k, t0 = self._x(context)
+        goal = self._goals[int(k)]
+        output.SetAtIndex(0, 1.0 if goal.cue and context.get_time() - t0 >= goal.wait_s
+                          else 0.0)

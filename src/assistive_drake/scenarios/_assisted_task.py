@@ -1,0 +1,238 @@
+"""The assisted manipulation tasks (drinking, pick-and-place), composed from parts.
+
+Station (arm: kernel, hand: cascade) + HMI (``hmi:``) + :class:`AssistivePlanner` over a skill
+library (``planner:``) + the simulated participant's sub-goals (:class:`ParticipantTask`,
+when the HMI is the participant or its ideal intention) + logs. The diagrams ``drinking`` and
+``pick_place`` differ only in their scene, object and sub-goals (DESIGN §4).
+"""
+
+# No `from __future__ import annotations`: yaml_load_typed reads the real field types.
+import dataclasses
+import math
+import typing
+from pathlib import Path
+
+import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import Context, DiagramBuilder
+from pydrake.systems.primitives import MatrixGain
+
+from ..hand.grasp_placement import nominal_grasp_pose, probe_station, solve_arm_ik
+from ..hmi_config import HmiConfig
+from ..parts import BuiltDiagram, add_face_tracker, add_hmi, add_logs, finish
+from ..perception.frame_position import FramePosition
+from ..perception.stereo_face_tracker import FaceTrackerConfig
+from ..planner import (AssistivePlanner, ParticipantTask, PlannerParams, SubGoal,
+                       load_library)
+from ..scenario import BOTTLE_FILL_MASS_KG, Scenario, ScenarioError
+from ..station import add_station
+from ..validation import check_number
+
+__all__ = ["AssistedTaskScenario", "PlannerConfig", "TaskConfig", "TaskPerception",
+           "build_task"]
+
+
+@dataclasses.dataclass
+class PlannerConfig:
+    assistance: bool = True
+    """False: the trigger only toggles the hand (the ``manual`` library); no automatic lift,
+    release or drink."""
+    skills: str = ""
+    """A shipped skill library (``assisted``, ``manual``) or a ``.skills.yaml`` path;
+    default: by ``assistance``."""
+    params: PlannerParams = dataclasses.field(default_factory=PlannerParams)
+    """``place`` is set from ``task``; ``dims`` from the HMI."""
+
+    def library_name(self) -> str:
+        return self.skills or ("assisted" if self.assistance else "manual")
+
+
+@dataclasses.dataclass
+class TaskConfig:
+    object: str = "bottle"
+    """The model instance to grasp (it has a ``center`` frame: the grasp point)."""
+    start_distance: float = 0.15
+    """The open hand starts this far behind the grasp pose, along the approach, m."""
+    place_offset: typing.List[float] = dataclasses.field(
+        default_factory=lambda: [0.0, 0.0, 0.0])
+    """The place target relative to the object's start, world, m (drinking: put it back)."""
+    place_tolerance_m: float = 0.04
+    """Success needs the object standing within this distance of the place target."""
+    subgoals: typing.List[SubGoal] = dataclasses.field(default_factory=list)
+    """The participant's sub-goals; default: the diagram's (assisted or manual)."""
+    stop_after_done_s: float = 1.0
+    """The run ends this long after the last sub-goal began (0: run the full duration)."""
+
+
+@dataclasses.dataclass
+class TaskPerception:
+    face_tracker: bool = False
+    """The mouth comes from the stereo face tracker (cameras in ``drivers.cameras``), and its
+    sudden-motion flag makes the planner back off; otherwise the true mouth frame."""
+    tracker: FaceTrackerConfig = dataclasses.field(default_factory=FaceTrackerConfig)
+
+
+@dataclasses.dataclass
+class AssistedTaskScenario(Scenario):
+    hmi: HmiConfig = dataclasses.field(default_factory=HmiConfig)
+    planner: PlannerConfig = dataclasses.field(default_factory=PlannerConfig)
+    task: TaskConfig = dataclasses.field(default_factory=TaskConfig)
+    perception: TaskPerception = dataclasses.field(default_factory=TaskPerception)
+    log_period: float = 0.02
+    """Period of the logs the metrics and the figure read, s."""
+
+
+def check(scenario: AssistedTaskScenario, where: str) -> None:
+    d = scenario.drivers
+    if d.arm is None or d.arm.kernel is None or d.hand is None or d.hand.cascade is None:
+        raise ScenarioError(f"{where}: drivers: the {scenario.diagram} diagram needs arm: "
+                            f"{{kernel}} and hand: {{cascade}}")
+    scenario.hmi.check(where)
+    scenario.planner.params.check(where, "planner.params")
+    load_library(scenario.planner.library_name(), where)
+    t = scenario.task
+    check_number(where, "task.start_distance", t.start_distance, low=0.0, high=0.4)
+    check_number(where, "task.place_tolerance_m", t.place_tolerance_m, low=0.0, low_open=True)
+    check_number(where, "task.stop_after_done_s", t.stop_after_done_s, low=0.0)
+    if len(t.place_offset) != 3:
+        raise ScenarioError(f"{where}: task.place_offset: expected 3 numbers")
+    check_number(where, "log_period", scenario.log_period, low=0.0, low_open=True, high=0.1)
+    if scenario.perception.face_tracker:
+        scenario.perception.tracker.check(where, "perception.tracker")
+
+
+def _start_posture(scenario: AssistedTaskScenario):
+    """(q_start, X_WT at the grasp, place target) from the scene's default poses."""
+    where = scenario.source or scenario.name
+    probe = probe_station(scenario, scenario.task.object, where)
+    X_grasp = nominal_grasp_pose(probe)
+    approach = X_grasp.rotation().matrix()[:, 2]
+    X_start = RigidTransform(X_grasp.rotation(),
+                             X_grasp.translation() - scenario.task.start_distance * approach)
+    q = _roomiest_posture(probe, X_start)
+    if q is None:
+        raise ScenarioError(f"{where}: task.start_distance: no arm posture puts the TCP "
+                            f"{scenario.task.start_distance} m behind the grasp pose")
+    place = X_grasp.translation() + np.asarray(scenario.task.place_offset, dtype=float)
+    return q, X_grasp, place
+
+
+def _roomiest_posture(probe, X_WT, tries: int = 10):
+    """The IK posture (of ``tries`` seeded starts) farthest from the joint limits: the
+    task moves the hand far, so a start near a limit (the elbow, the wrist's roll) ends in
+    it."""
+    plant = probe.plant
+    joints = [plant.get_joint(j) for j in plant.GetJointIndices(probe.arm)]
+    joints = [j for j in joints if j.num_positions() == 1]
+    low = np.array([j.position_lower_limits()[0] for j in joints])
+    high = np.array([j.position_upper_limits()[0] for j in joints])
+    mid, half = (low + high) / 2, (high - low) / 2
+    rng = np.random.default_rng(0)
+    best, best_margin = None, -np.inf
+    for i in range(tries):
+        guess = None if i == 0 else mid + 0.8 * half * rng.uniform(-1.0, 1.0, len(mid))
+        try:
+            q = solve_arm_ik(probe, X_WT, guess)
+        except ValueError:
+            continue
+        margin = float(np.min(1.0 - np.abs(q - mid) / half))
+        if margin > best_margin:
+            best, best_margin = q, margin
+    return best
+
+
+def _mounted_hmi(builder, scenario, station):
+    where = scenario.source or scenario.name
+    base = Path(scenario.source).parent if scenario.source else Path(".")
+    return add_hmi(builder, scenario.hmi, where=where, base_dir=str(base))
+
+
+def build_task(scenario: AssistedTaskScenario, meshcat, default_subgoals: dict) -> BuiltDiagram:
+    """The task diagram; ``default_subgoals``: ``{assisted: [...], manual: [...]}``."""
+    where = scenario.source or scenario.name
+    check(scenario, where)
+    q_start, X_grasp, place = _start_posture(scenario)
+
+    def at_start_posture(plant, parser):  # before Finalize: the kernel starts here
+        arm = plant.GetModelInstanceByName(scenario.drivers.arm.model_instance)
+        joints = [plant.get_joint(j) for j in plant.GetJointIndices(arm)]
+        for joint, q in zip([j for j in joints if j.num_positions() == 1], q_start):
+            joint.set_default_positions([q])
+
+    builder = DiagramBuilder()
+    station = add_station(builder, scenario, pre_finalize=at_start_posture)
+    plant = station.plant
+    hmi = _mounted_hmi(builder, scenario, station)
+    library = load_library(scenario.planner.library_name(), where)
+    params = dataclasses.replace(scenario.planner.params, dims=hmi.dims,
+                                 place=[float(v) for v in place])
+    obj = plant.GetModelInstanceByName(scenario.task.object)
+    mass = sum(plant.get_body(b).default_mass() for b in plant.GetBodyIndices(obj))
+    if scenario.task.object == scenario.bottle.model_instance:
+        mass = BOTTLE_FILL_MASS_KG[scenario.bottle.fill]
+    planner = builder.AddNamedSystem("planner", AssistivePlanner(library, params, mass))
+    p_obj = builder.AddNamedSystem("object_position", FramePosition(
+        plant, plant.GetFrameByName("center", obj)))
+    builder.Connect(station.output("body_poses"), p_obj.get_input_port_body_poses())
+    parts = {"hmi": hmi, "planner": planner}
+    tracker = None
+    if scenario.perception.face_tracker:
+        tracker = add_face_tracker(builder, station, scenario.perception.tracker)
+        builder.Connect(tracker.p_WMouth, planner.get_input_port_p_WMouth())
+        builder.Connect(tracker.sudden_motion, planner.get_input_port_sudden_motion())
+        parts["face_tracker"] = tracker
+    elif plant.HasModelInstanceNamed(scenario.perception.tracker.user_model):
+        user = plant.GetModelInstanceByName(scenario.perception.tracker.user_model)
+        if plant.HasFrameNamed("mouth", user):
+            mouth = builder.AddNamedSystem("mouth_position", FramePosition(
+                plant, plant.GetFrameByName("mouth", user)))
+            builder.Connect(station.output("body_poses"), mouth.get_input_port_body_poses())
+            builder.Connect(mouth.get_output_port_p_WF(), planner.get_input_port_p_WMouth())
+    for port, source in (("velocity", hmi.velocity), ("trigger", hmi.trigger),
+                         ("X_WT", station.output("arm.X_WT")),
+                         ("contact", station.output("arm.contact")),
+                         ("grasp_state", station.output("hand.grasp_state")),
+                         ("p_WObject", p_obj.get_output_port_p_WF())):
+        builder.Connect(source, planner.GetInputPort(port))
+    builder.Connect(planner.get_output_port_V_WT_commanded(), station.input("arm.V_WT_commanded"))
+    builder.Connect(planner.get_output_port_hand_command(), station.input("hand.command"))
+    builder.Connect(planner.get_output_port_payload_kg(), station.input("arm.payload_kg"))
+    builder.Connect(planner.get_output_port_release_block(), station.input("arm.release_block"))
+    task = None
+    if "p_WG" in hmi.inputs:
+        kind = "assisted" if scenario.planner.assistance else "manual"
+        subgoals = scenario.task.subgoals or default_subgoals[kind]
+        try:
+            task = builder.AddNamedSystem("participant_task", ParticipantTask(
+                subgoals, planner.mode_names, planar=hmi.dims == 2,
+                period=params.period))
+        except ScenarioError as e:
+            raise ScenarioError(f"{where}: task.subgoals: {e}") from None
+        builder.Connect(planner.get_output_port_mode(), task.get_input_port_mode())
+        builder.Connect(planner.get_output_port_targets(), task.get_input_port_targets())
+        builder.Connect(station.output("arm.X_WT"), task.get_input_port_X_WT())
+        select = np.zeros((3, 7))
+        select[:, 4:] = np.eye(3)
+        p_WT = builder.AddNamedSystem("p_WT", MatrixGain(select))
+        builder.Connect(station.output("arm.X_WT"), p_WT.get_input_port())
+        builder.Connect(p_WT.get_output_port(), hmi.inputs["p_WT"])
+        builder.Connect(task.get_output_port_p_WG(), hmi.inputs["p_WG"])
+        builder.Connect(task.get_output_port_trigger_cue(), hmi.inputs["trigger_cue"])
+        parts["participant_task"] = task
+    ports = {"state": station.output("state"), "X_WT": station.output("arm.X_WT"),
+             "mode": planner.get_output_port_mode(),
+             "suggestion": planner.get_output_port_suggestion(),
+             "payload": planner.get_output_port_payload_kg(),
+             "grasp_state": station.output("hand.grasp_state"),
+             "contact": station.output("arm.contact"), "trigger": hmi.trigger}
+    if task is not None:
+        ports["subgoal"] = task.get_output_port_subgoal()
+    if tracker is not None:
+        ports["p_WMouth_tracked"] = tracker.p_WMouth
+        ports["sudden_motion"] = tracker.sudden_motion
+    logs = add_logs(builder, ports, scenario.log_period)
+    built = finish(builder, station, meshcat=meshcat, logs=logs, parts=parts,
+                   start_positions=q_start)
+    from . import _task_metrics
+    _task_metrics.attach(built, X_grasp=X_grasp, place=place)
+    return built

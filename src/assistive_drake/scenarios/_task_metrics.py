@@ -1,0 +1,185 @@
+"""Metrics, timeline, progress and summary of an assisted task (drinking, pick-and-place)."""
+
+import math
+
+import numpy as np
+from pydrake.systems.framework import Context
+
+from ..analysis.timeline_plots import assistive_fraction, plot_task_timeline
+from ..control.virtual_environment import walls_from_params
+from ..parts import BuiltDiagram
+from ..planner import FREE_MODES
+
+__all__ = ["attach"]
+
+
+def attach(built: BuiltDiagram, *, X_grasp, place) -> None:
+    """Sets the built task diagram's metrics, figure, progress status, stop test, summary."""
+    scenario, station = built.scenario, built.station
+    plant = station.plant
+    planner = built.parts["planner"]
+    task = built.parts.get("participant_task")
+    obj = plant.GetModelInstanceByName(scenario.task.object)
+    (body_index,) = plant.GetBodyIndices(obj)[:1]
+    body = plant.get_body(body_index)
+    center = plant.GetFrameByName("center", obj)
+    names = planner.mode_names
+    place = np.asarray(place, dtype=float)
+    kernel = scenario.drivers.arm.kernel
+    walls = walls_from_params(kernel.walls) if kernel.walls is not None else []
+
+    def planner_context(context):
+        return planner.GetMyContextFromRoot(context)
+
+    def final_index(context) -> int | None:
+        if task is None:
+            return None
+        return int(task.get_output_port_subgoal().Eval(task.GetMyContextFromRoot(context))[0])
+
+    def status(context) -> str:
+        text = planner.mode(planner_context(context))
+        if task is not None:
+            text += f" | {task.subgoal(task.GetMyContextFromRoot(context)).name}"
+        return text
+
+    def done(context) -> bool:
+        if task is None or scenario.task.stop_after_done_s <= 0:
+            return False
+        k = final_index(context)
+        if k < len(task.subgoals) - 1:
+            return False
+        pc = planner_context(context)
+        if planner.mode(pc) not in FREE_MODES:
+            return False
+        start = _subgoal_start(built.logs.read(context), k)
+        return start is not None and context.get_time() - start >= scenario.task.stop_after_done_s
+
+    def metrics(initial: Context, final: Context) -> dict:
+        log = built.logs.read(final)
+        pc = planner_context(final)
+        transitions = planner.transitions(pc)
+        t_end = float(final.get_time())
+        t = log.times
+        out = {}
+        # The task's phases: the participant's sub-goals.
+        k = log.trace("subgoal")[0] if task is not None else None
+        phase_times, task_time = {}, None
+        if k is not None:
+            goals = task.subgoals
+            for i, g in enumerate(goals[:-1]):
+                inside = t[k == i]
+                if inside.size:
+                    end = t[np.flatnonzero(k > i)[0]] if np.any(k > i) else t_end
+                    phase_times[g.name] = float(end - inside[0])
+            last = np.flatnonzero(k == len(goals) - 1)
+            task_time = float(t[last[0]]) if last.size else None
+        # Object: dropped while held? where is it at the end?
+        X = log.trace("state")
+        scratch = plant.CreateDefaultContext()
+        payload = log.trace("payload")[0]
+        tcp = log.trace("X_WT")[4:7]
+        held = payload > 0.5 * max(float(payload.max()), 1e-9)
+        dropped, gap = False, 0.0
+        for i in np.flatnonzero(held)[::5]:
+            plant.SetPositionsAndVelocities(scratch, X[:, i])
+            gap = max(gap, float(np.linalg.norm(center.CalcPoseInWorld(scratch).translation()
+                                                - tcp[:, i])))
+        dropped = gap > 0.05
+        plant.SetPositionsAndVelocities(scratch, X[:, -1])
+        X_WO = center.CalcPoseInWorld(scratch)
+        tilt = math.degrees(math.acos(np.clip(X_WO.rotation().matrix()[2, 2], -1.0, 1.0)))
+        error = float(np.linalg.norm((X_WO.translation() - place)[:2]))
+        resting = abs(X_WO.translation()[2] - place[2]) < 0.02
+        hand_open = planner.get_output_port_hand_command().Eval(pc)[0] == 0.0
+        grasp_starts = [r for r in transitions if r.target in ("grasp", "close")]
+        failed = [r for r in transitions if r.source in ("grasp", "close")
+                  and "grasp_invalid" in r.cause]
+        trigger = log.trace("trigger")[0]
+        triggers = int(np.sum((trigger[1:] >= 0.5) & (trigger[:-1] < 0.5)) + (trigger[0] >= 0.5))
+        complete = task_time is not None
+        penetration = 0.0
+        for w in walls:
+            penetration = max(penetration, max(0.0, -min(
+                float(w.signed_distance_and_normal(tcp[:, i])[0]) for i in range(tcp.shape[1]))))
+        t_frac = task_time if task_time is not None else t_end
+        out.update({
+            "success": bool(complete and not dropped and tilt < 10.0 and resting
+                            and error <= scenario.task.place_tolerance_m and hand_open),
+            "task_complete": complete,
+            "task_time_s": task_time,
+            "phase_times_s": phase_times,
+            "assistive_fraction": float(assistive_fraction(
+                [r for r in transitions if r.t <= t_frac], t_frac)) if t_frac > 0 else 0.0,
+            "triggers": triggers,
+            "ignored_triggers": planner.counters(pc)["ignored_triggers"],
+            "grasp_attempts": len(grasp_starts),
+            "failed_grasps": len(failed),
+            "dropped": dropped,
+            "max_hold_gap_m": gap,
+            "max_wall_penetration_m": penetration,
+            "bottle_upright_error_m": error,
+            "object_tilt_deg": tilt,
+            "object_displacement_m": float(np.linalg.norm(
+                X_WO.translation() - X_grasp.translation())),
+            "final_mode": planner.mode(pc),
+            "transitions": [[round(r.t, 3), r.source, r.target, r.cause] for r in transitions],
+        })
+        if "p_WMouth_tracked" in log.data:
+            true = _true_mouth(plant, X, scenario)
+            if true is not None:
+                seen = log.trace("p_WMouth_tracked")
+                out["mouth_tracking_error_max_m"] = float(np.max(np.linalg.norm(
+                    seen[:, 5:] - true[:, 5:], axis=0)))
+        return out
+
+    def figure(context: Context):
+        pc = planner_context(context)
+        log = built.logs.read(context)
+        trigger = log.trace("trigger")[0]
+        rises = log.times[np.flatnonzero((trigger[1:] >= 0.5) & (trigger[:-1] < 0.5)) + 1]
+        mode = "assistance on" if scenario.planner.assistance else "assistance off"
+        return plot_task_timeline(planner.transitions(pc), float(context.get_time()),
+                                  skill_order=names[2:], triggers=rises,
+                                  title=f"{scenario.name} ({mode}, seed "
+                                        f"{scenario.simulation.seed})")
+
+    def summary(m: dict) -> list[str]:
+        phases = ", ".join(f"{k.split(',')[0]} {v:.1f} s" for k, v in m["phase_times_s"].items())
+        task_time = (f"{m['task_time_s']:.1f} s" if m["task_time_s"] is not None
+                     else "not completed")
+        return [
+            f"{'SUCCESS' if m['success'] else 'FAILED'}: task time {task_time}, "
+            f"final mode {m['final_mode']}",
+            f"phases: {phases or '-'}",
+            f"assistive skills {100 * m['assistive_fraction']:.0f} % of the task; "
+            f"{m['triggers']} triggers ({m['ignored_triggers']} ignored)",
+            f"grasps: {m['grasp_attempts']} attempts, {m['failed_grasps']} failed; "
+            f"dropped: {'yes' if m['dropped'] else 'no'}",
+            f"object {1000 * m['bottle_upright_error_m']:.0f} mm from its place target, "
+            f"tilted {m['object_tilt_deg']:.1f}°; wall penetration "
+            f"{1000 * m['max_wall_penetration_m']:.1f} mm",
+        ]
+
+    built.metrics, built.figure, built.figure_name = metrics, figure, "timeline"
+    built.status, built.done, built.summary = status, done, summary
+
+
+def _subgoal_start(log, k: int) -> float | None:
+    if "subgoal" not in log.data or not log.times.size:
+        return None
+    inside = np.flatnonzero(log.trace("subgoal")[0] >= k)
+    return float(log.times[inside[0]]) if inside.size else None
+
+
+def _true_mouth(plant, X, scenario) -> np.ndarray | None:
+    name = scenario.perception.tracker.user_model
+    if not plant.HasModelInstanceNamed(name):
+        return None
+    frame = plant.GetFrameByName("mouth", plant.GetModelInstanceByName(name))
+    scratch = plant.CreateDefaultContext()
+    out = []
+    for i in range(X.shape[1]):
+        plant.SetPositionsAndVelocities(scratch, X[:, i])
+        out.append(frame.CalcPoseInWorld(scratch).translation())
+    return np.array(out).T
+
