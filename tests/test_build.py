@@ -9,8 +9,8 @@ from assistive_drake.scenario import ScenarioError, load_scenario
 from assistive_drake.scenarios import available_diagrams
 
 
-def test_drinking_builds_with_named_systems(drinking):
-    built = build_diagram(drinking)
+def test_scene_builds_with_named_systems(scene):
+    built = build_diagram(scene)
     names = [s.get_name() for s in built.diagram.GetSystems()]
     assert len(names) == len(set(names))
     for name in names:
@@ -23,9 +23,9 @@ def test_drinking_builds_with_named_systems(drinking):
     assert any("gravity compensation" in n for n in built.notes)
 
 
-def test_unknown_diagram_is_a_scenario_error(drinking, tmp_path):
-    bad = dataclasses.replace(drinking, diagram="juggling")
-    with pytest.raises(ScenarioError, match="diagram: expected one of .*drinking.*'juggling'"):
+def test_unknown_diagram_is_a_scenario_error(scene, tmp_path):
+    bad = dataclasses.replace(scene, diagram="juggling")
+    with pytest.raises(ScenarioError, match="diagram: expected one of .*scene.*'juggling'"):
         build_diagram(bad)
     assert "drinking" in available_diagrams()
     path = tmp_path / "juggling.scenario.yaml"
@@ -34,14 +34,14 @@ def test_unknown_diagram_is_a_scenario_error(drinking, tmp_path):
         load_scenario(path)
 
 
-def test_missing_arm_instance_is_a_scenario_error(drinking):
-    arm = dataclasses.replace(drinking.drivers.arm, model_instance="arm9")
-    bad = dataclasses.replace(drinking, drivers=dataclasses.replace(drinking.drivers, arm=arm))
+def test_missing_arm_instance_is_a_scenario_error(scene):
+    arm = dataclasses.replace(scene.drivers.arm, model_instance="arm9")
+    bad = dataclasses.replace(scene, drivers=dataclasses.replace(scene.drivers, arm=arm))
     with pytest.raises(ScenarioError,
                        match="drivers.arm.model_instance: no model instance named 'arm9'"):
         build_diagram(bad)
 
 
-def test_graphviz_string(drinking):
-    dot = build_diagram(drinking).diagram.GetGraphvizString(max_depth=1)
+def test_graphviz_string(scene):
+    dot = build_diagram(scene).diagram.GetGraphvizString(max_depth=1)
     assert "station" in dot and "state_log" in dot

@@ -16,12 +16,18 @@ def test_run_writes_metrics_and_figure(tmp_path, capsys):
     assert main(["run", "drinking", "--duration", "0.1", "--no-html", "--no-progress",
                  "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "gravity compensation" in out  # the CLI says the arm is only held
+    assert out.startswith("FAILED: task time not completed")  # 0.1 s: the task has begun
+    assert "phases: align with the bottle" in out
     metrics = json.loads((tmp_path / "metrics.json").read_text())
-    for key in ("sim_time_s", "wall_time_s", "realtime_factor"):
+    for key in ("sim_time_s", "wall_time_s", "realtime_factor", "success", "task_time_s",
+                "phase_times_s", "assistive_fraction", "triggers", "grasp_attempts",
+                "failed_grasps", "max_wall_penetration_m", "bottle_upright_error_m"):
         assert key in metrics
     assert metrics["sim_time_s"] == pytest.approx(0.1)
-    assert (tmp_path / "figure.png").stat().st_size > 10_000
+    assert metrics["success"] is False and metrics["final_mode"] == "MOVE"
+    assert (tmp_path / "timeline.png").stat().st_size > 10_000
+    if shutil.which("dot"):
+        assert (tmp_path / "diagram.svg").read_text().lstrip().startswith("<?xml")
     assert not (tmp_path / "replay.html").exists()
 
 
@@ -49,12 +55,16 @@ def test_bad_scenario_exits_2_with_one_line(tmp_path):
     ("drivers: {arm: {model_instance: arm9, hold: {}}}\n",
      "drivers.arm.model_instance: no model instance named 'arm9'"),
     ("simulation: {duration: 1}\n", "diagram: required"),
+    ("drivers: {arm: {model_instance: arm7, hold: {}}}\n",
+     "drivers: the drinking diagram needs arm: {kernel} and hand: {cascade}"),
 ])
 def test_bad_driver_or_instance_exits_2_with_one_line(tmp_path, body, fragment):
     bad = tmp_path / "bad.scenario.yaml"
-    head = "" if fragment.startswith("diagram") else "diagram: drinking\n"
+    # The held scene takes any drivers; the drinking task needs the kernel and the cascade.
+    name = "drinking" if "drinking" in fragment else "scene"
+    head = "" if fragment.startswith("diagram") else f"diagram: {name}\n"
     bad.write_text(head + "directives:\n- add_directives:\n"
-                   "    file: package://assistive_drake/drinking.dmd.yaml\n" + body)
+                   f"    file: package://assistive_drake/{name}.dmd.yaml\n" + body)
     proc = subprocess.run(CLI + ["run", str(bad), "--no-html", "--duration", "0.01"],
                           capture_output=True, text=True)
     assert proc.returncode == 2, proc.stderr

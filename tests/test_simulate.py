@@ -25,9 +25,9 @@ TIMING = ("wall_time_s", "realtime_factor", "build_time_s")
 
 
 @pytest.fixture(scope="module")
-def recorded_run(drinking, tmp_path_factory):
+def recorded_run(scene, tmp_path_factory):
     meshcat = Meshcat()
-    built = build_diagram(drinking, meshcat)
+    built = build_diagram(scene, meshcat)
     start = time.perf_counter()
     result = simulate(built, 0.3, progress=False)
     elapsed = time.perf_counter() - start
@@ -66,8 +66,8 @@ def test_html_is_self_contained_and_animated(recorded_run):
         assert b"/drake/visualizer/" + model in commands, model
 
 
-def test_bottle_rests_and_arm_holds_for_two_seconds(drinking):
-    result = simulate(build_diagram(drinking), 2.0, progress=False, record=False)
+def test_bottle_rests_and_arm_holds_for_two_seconds(scene):
+    result = simulate(build_diagram(scene), 2.0, progress=False, record=False)
     m = result.metrics
     assert m["bottle_displacement_m"] < 1e-3
     assert m["tcp_drift_m"] < 5e-3
@@ -81,15 +81,15 @@ def _state(context) -> np.ndarray:
            for i in range(context.num_discrete_state_groups())])
 
 
-def _noisy_hand(drinking, seed: int):
-    """The drinking scene with the hand on its finger cascade, whose joint torque sensors add
+def _noisy_hand(scene, seed: int):
+    """The held scene with the hand on its finger cascade, whose joint torque sensors add
     white noise drawn from the scenario's seed, holding the hand open (composed from the
-    station alone: the drinking diagram itself draws no random numbers)."""
+    station alone: the scene diagram itself draws no random numbers)."""
     scenario = dataclasses.replace(
-        drinking, name="noisy_hand",
-        drivers=dataclasses.replace(drinking.drivers, hand=HandDriver(
+        scene, name="noisy_hand",
+        drivers=dataclasses.replace(scene.drivers, hand=HandDriver(
             model_instance="hand5", cascade=HandCascadeParams())),
-        simulation=dataclasses.replace(drinking.simulation, seed=seed))
+        simulation=dataclasses.replace(scene.simulation, seed=seed))
     assert scenario.drivers.hand.cascade.sensor.noise_std > 0
     builder = DiagramBuilder()
     station = add_station(builder, scenario)
@@ -106,15 +106,15 @@ def _run(built):
 
 
 @pytest.mark.slow
-def test_run_is_reproducible_bit_for_bit_from_its_seed(drinking):
+def test_run_is_reproducible_bit_for_bit_from_its_seed(scene):
     """A diagram that draws random numbers: the same seed gives the same run to the last bit
     (in a fresh build, and when the same built diagram runs again), another seed another
     run — so the seed is what the noise is drawn from."""
-    built = _noisy_hand(drinking, seed=7)
+    built = _noisy_hand(scene, seed=7)
     metrics, state = _run(built)
     again = _run(built)
-    rebuilt = _run(_noisy_hand(drinking, seed=7))
-    other = _run(_noisy_hand(drinking, seed=8))
+    rebuilt = _run(_noisy_hand(scene, seed=7))
+    other = _run(_noisy_hand(scene, seed=8))
     for run in (again, rebuilt):
         assert run[0] == metrics
         assert np.array_equal(run[1], state)
@@ -125,7 +125,7 @@ def test_run_is_reproducible_bit_for_bit_from_its_seed(drinking):
 
 
 @pytest.mark.parametrize("name,duration,keys", [
-    ("drinking", 0.2, {"tcp_drift_m", "bottle_displacement_m", "bottle_mass_kg"}),
+    ("scene", 0.2, {"tcp_drift_m", "bottle_displacement_m", "bottle_mass_kg"}),
     pytest.param("reach", 0.5, {"tracking_rmse_m", "max_wall_penetration_m",
                                 "peak_contact_force_N"}, marks=pytest.mark.slow),
 ])
@@ -145,9 +145,9 @@ def test_same_built_diagram_twice_gives_identical_metrics(name, duration, keys):
                           _state(second.simulator.get_context()))
 
 
-def test_bad_duration(drinking):
+def test_bad_duration(scene):
     with pytest.raises(ValueError, match="duration must be > 0"):
-        simulate(build_diagram(drinking), -1.0, progress=False, record=False)
+        simulate(build_diagram(scene), -1.0, progress=False, record=False)
 
 
 def test_write_metrics(tmp_path):

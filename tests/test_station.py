@@ -10,8 +10,8 @@ from assistive_drake.station import (add_station, bottle_spatial_inertia, make_r
 
 
 @pytest.fixture(scope="module")
-def station(drinking):
-    return add_station(DiagramBuilder(), drinking)
+def station(scene):
+    return add_station(DiagramBuilder(), scene)
 
 
 def test_plant_is_discrete_sap_at_1ms(station):

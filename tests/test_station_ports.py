@@ -20,9 +20,9 @@ def _with_drivers(scenario, **roles):
 
 
 @pytest.fixture(scope="module")
-def kernel_station(drinking):
+def kernel_station(scene):
     return make_station(_with_drivers(
-        drinking, arm=ArmDriver(kernel=ControlKernelParams()),
+        scene, arm=ArmDriver(kernel=ControlKernelParams()),
         hand=HandDriver(cascade=HandCascadeParams())))
 
 
@@ -33,8 +33,8 @@ def _sizes(station, kind):
     return {p.get_name(): p.size() for p in ports}
 
 
-def test_hold_drivers_export_state_and_tcp(drinking):
-    station = make_station(drinking)  # arm: hold, hand: hold
+def test_hold_drivers_export_state_and_tcp(scene):
+    station = make_station(scene)  # arm: hold, hand: hold
     outputs = _sizes(station, "out")
     assert PLANT_OUTPUTS <= set(outputs)
     assert {"arm.X_WT": 7, "arm.V_WT": 6, "arm.actuation": 7, "arm.state": 14,
@@ -57,8 +57,8 @@ def test_kernel_and_cascade_drivers_export_their_ports(kernel_station):
     assert "arm7.actuation" not in inputs and "hand5.actuation" not in inputs
 
 
-def test_undriven_actuated_instance_exports_its_actuation(drinking):
-    station = make_station(_with_drivers(drinking, hand=None))
+def test_undriven_actuated_instance_exports_its_actuation(scene):
+    station = make_station(_with_drivers(scene, hand=None))
     assert "hand5.actuation" in _sizes(station, "in")
     assert _sizes(station, "in")["hand5.actuation"] == 15
 
@@ -73,24 +73,24 @@ def test_unknown_port_names_the_ports_that_exist(kernel_station):
         kernel_station.input("hand.comand")
 
 
-def test_hand_without_arm_is_an_error(drinking):
+def test_hand_without_arm_is_an_error(scene):
     with pytest.raises(ScenarioError, match="drivers.hand: a hand driver needs the arm"):
-        make_station(_with_drivers(drinking, arm=None))
+        make_station(_with_drivers(scene, arm=None))
 
 
-def test_wrong_hold_size_is_an_error(drinking):
+def test_wrong_hold_size_is_an_error(scene):
     arm = ArmDriver(hold=JointHoldParams(damping=[1.0, 1.0]))
     with pytest.raises(ScenarioError, match="drivers.arm.hold.damping: expected 7 numbers"):
-        make_station(_with_drivers(drinking, arm=arm))
+        make_station(_with_drivers(scene, arm=arm))
 
 
-def test_too_stiff_hand_hold_is_refused(drinking):
+def test_too_stiff_hand_hold_is_refused(scene):
     hand = HandDriver(hold=HandHoldParams(stiffness=1e6))
     with pytest.raises(ScenarioError, match="drivers.hand.hold: gains .* too stiff"):
-        make_station(_with_drivers(drinking, hand=hand))
+        make_station(_with_drivers(scene, hand=hand))
 
 
-def test_hooks_run_before_finalize_and_build(drinking):
+def test_hooks_run_before_finalize_and_build(scene):
     from pydrake.systems.primitives import ConstantVectorSource
 
     from assistive_drake.drivers import DriverPorts
@@ -104,6 +104,6 @@ def test_hooks_run_before_finalize_and_build(drinking):
         source = builder.AddNamedSystem("extra", ConstantVectorSource([1.0, 2.0]))
         return DriverPorts(outputs={"extra.value": source.get_output_port()})
 
-    station = make_station(drinking, pre_finalize=pre_finalize, pre_build=pre_build)
+    station = make_station(scene, pre_finalize=pre_finalize, pre_build=pre_build)
     assert calls == [("finalize", False), ("build", True)]
     assert _sizes(station, "out")["extra.value"] == 2

@@ -13,15 +13,15 @@ from assistive_drake.station import add_station
 
 
 @pytest.mark.parametrize("fill", ["half", "full"])
-def test_resting_bottle_weighs_on_the_table(drinking, fill):
+def test_resting_bottle_weighs_on_the_table(scene, fill):
     builder = DiagramBuilder()
-    # Hydroelastic, as the meter was validated: with point contact (the drinking file's
+    # Hydroelastic, as the meter was validated: with point contact (the scene file's
     # default) the resting bottle's few contact points still ring at 0.5 s (5.58 N for 5.40).
-    plant_config = copy.copy(drinking.plant_config)
+    plant_config = copy.copy(scene.plant_config)
     plant_config.contact_model = "hydroelastic_with_fallback"
-    scenario = dataclasses.replace(drinking, plant_config=plant_config,
-                                   bottle=dataclasses.replace(drinking.bottle, fill=fill))
-    station = add_station(builder, scenario)  # the drinking file's drivers: arm and hand hold
+    scenario = dataclasses.replace(scene, plant_config=plant_config,
+                                   bottle=dataclasses.replace(scene.bottle, fill=fill))
+    station = add_station(builder, scenario)  # the scene file's drivers: arm and hand hold
     plant = station.plant
     table, bottle = (plant.GetModelInstanceByName(n) for n in ("table", "bottle"))
     meters = [builder.AddNamedSystem(name, ContactForceMeter(plant, station.scene_graph, a, b))

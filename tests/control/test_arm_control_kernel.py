@@ -21,7 +21,7 @@ from kernel_fixtures import (REST_Q, FusedKernel, ModularKernel, kernel_rig,
 
 N = 7
 INPUTS = [("estimated_state", 14), ("V_WT_commanded", 6), ("applied_actuation", 7),
-          ("payload_kg", 1)]
+          ("payload_kg", 1), ("release_block", 1)]
 OUTPUTS = [("actuation", 7), ("X_WT", 7), ("V_WT", 6), ("X_WT_desired", 7),
            ("wall_wrench", 6), ("wall_torque", 7), ("active_walls", 8),
            ("external_torque", 7), ("collision", 4), ("contact", 1), ("rejected_inputs", 1),
@@ -72,7 +72,8 @@ def test_direct_feedthrough_is_from_the_state_and_payload_only(plant, params):
     k = ArmControlKernel(plant, params, REST_Q)
     u = k.get_output_port_actuation().get_index()
     for name, feedthrough in (("estimated_state", True), ("V_WT_commanded", False),
-                              ("applied_actuation", False), ("payload_kg", True)):
+                              ("applied_actuation", False), ("payload_kg", True),
+                              ("release_block", False)):
         assert k.HasDirectFeedthrough(k.GetInputPort(name).get_index(), u) == feedthrough
     for name in ("X_WT_desired", "external_torque", "collision", "contact",
                  "rejected_inputs"):

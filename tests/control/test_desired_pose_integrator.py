@@ -57,8 +57,8 @@ class Harness:
 def test_ports():
     s = DesiredPoseIntegrator()
     names = [s.get_input_port(i).get_name() for i in range(s.num_input_ports())]
-    assert names == ["V_WT_commanded", "X_WT", "wall_wrench", "collision"]
-    assert [s.get_input_port(i).size() for i in range(4)] == [6, 7, 6, 4]
+    assert names == ["V_WT_commanded", "X_WT", "wall_wrench", "collision", "release_block"]
+    assert [s.get_input_port(i).size() for i in range(5)] == [6, 7, 6, 4, 1]
     assert s.get_output_port_X_WT_desired().get_name() == "X_WT_desired"
     assert s.get_output_port_X_WT_desired().size() == 7
     assert s.get_output_port_rejected_inputs().get_name() == "rejected_inputs"
@@ -178,3 +178,26 @@ def test_bad_params():
     with pytest.raises(ScenarioError, match="kernel.integrator.max_offset: expected a finite "
                                             "number > 0"):
         DesiredPoseIntegratorParams(max_offset=0.0).check("f.yaml", "kernel.integrator")
+
+
+@pytest.mark.parametrize("release", [None, 0.0, 1.0])
+def test_release_block_forgets_the_direction_a_past_contact_blocked(release):
+    """After a contact, a command into it stays blocked — until release_block says the
+    contact is resolved (the planner's lift after a valid grasp)."""
+    s = DesiredPoseIntegrator()
+    context = s.CreateDefaultContext()
+    X = np.array([1.0, 0, 0, 0, 0.1, 0.2, 0.9])
+    state = np.concatenate([X, [0.0, 0.0, 0.0], [0.0, 0.0, -1.0]])  # blocked: down
+    context.SetDiscreteState(0, state)
+    s.get_input_port_V_WT_commanded().FixValue(context, [0, 0, 0, 0, 0, 0.05])  # up: into it
+    s.get_input_port_X_WT().FixValue(context, X)
+    s.get_input_port_wall_wrench().FixValue(context, np.zeros(6))
+    s.get_input_port_collision().FixValue(context, np.zeros(4))
+    if release is not None:
+        s.get_input_port_release_block().FixValue(context, [release])
+    after = s.EvalUniquePeriodicDiscreteUpdate(context).get_vector(0).CopyToVector()
+    moved = after[6] - X[6]
+    if release == 1.0:
+        assert moved == pytest.approx(0.05 * 0.001) and np.all(after[10:13] == 0.0)
+    else:
+        assert moved == 0.0 and np.all(after[10:13] == [0.0, 0.0, -1.0])

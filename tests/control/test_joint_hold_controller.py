@@ -96,10 +96,10 @@ def test_closed_loop_pendulum_is_held_and_linearly_stable():
     assert np.all(eig.real < 0)
 
 
-def test_holds_the_arm_of_the_drinking_scene(drinking):
+def test_holds_the_arm_of_the_drinking_scene(scene):
     from assistive_drake.build import build_diagram
     from assistive_drake.simulate import simulate
-    built = build_diagram(drinking)
+    built = build_diagram(scene)
     m = simulate(built, 1.0, progress=False, record=False).metrics
     assert m["arm_joint_drift_max_rad"] < 2e-3
     assert m["tcp_drift_m"] < 2e-3

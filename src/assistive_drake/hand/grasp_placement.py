@@ -49,7 +49,8 @@ class GraspPlacement:
             check_number(where, f"{key}.{name}", getattr(self, name), low=-limit, high=limit)
 
 
-def probe_station(scenario, object_instance: str, where: str = ""):
+def probe_station(scenario, object_instance: str, where: str = "",
+                  object_key: str = "bottle.model_instance"):
     """The scene's plant alone (no drivers, no scene graph), with ``plant``, ``arm``,
     ``hand`` and ``bottle`` (the object to grasp): enough for :func:`nominal_grasp_pose` and
     :func:`solve_arm_ik`."""
@@ -64,11 +65,11 @@ def probe_station(scenario, object_instance: str, where: str = ""):
     plant.Finalize()
     names = (scenario.drivers.arm.model_instance, scenario.drivers.hand.model_instance,
              object_instance)
-    for name in names:
+    keys = ("drivers.arm.model_instance", "drivers.hand.model_instance", object_key)
+    for name, key in zip(names, keys):
         if not plant.HasModelInstanceNamed(name):
-            raise ScenarioError(f"{where or scenario.source}: no model instance {name!r} in "
-                                f"the directives (the {scenario.diagram} diagram needs the "
-                                f"arm, the hand and the object)")
+            raise ScenarioError(f"{where or scenario.source}: {key}: no model instance named "
+                                f"{name!r} in the directives")
     arm, hand, bottle = (plant.GetModelInstanceByName(n) for n in names)
     return dataclasses.make_dataclass("Probe", ["plant", "arm", "hand", "bottle"])(
         plant, arm, hand, bottle)

@@ -82,12 +82,18 @@ class AssistedTaskScenario(Scenario):
     """Period of the logs the metrics and the figure read, s."""
 
 
-def check(scenario: AssistedTaskScenario, where: str) -> None:
+def _check_drivers(scenario: AssistedTaskScenario, where: str) -> None:
     d = scenario.drivers
     if d.arm is None or d.arm.kernel is None or d.hand is None or d.hand.cascade is None:
         raise ScenarioError(f"{where}: drivers: the {scenario.diagram} diagram needs arm: "
                             f"{{kernel}} and hand: {{cascade}}")
-    scenario.hmi.check(where)
+    scenario.hmi.kind(where)  # exactly one HMI
+
+
+def check(scenario: AssistedTaskScenario, where: str) -> None:
+    """What a file gives is checked when it loads; what building needs, when it builds."""
+    if any(getattr(scenario.hmi, k) is not None for k in scenario.hmi.KINDS):
+        scenario.hmi.check(where)
     scenario.planner.params.check(where, "planner.params")
     load_library(scenario.planner.library_name(), where)
     t = scenario.task
@@ -104,7 +110,7 @@ def check(scenario: AssistedTaskScenario, where: str) -> None:
 def _start_posture(scenario: AssistedTaskScenario):
     """(q_start, X_WT at the grasp, place target) from the scene's default poses."""
     where = scenario.source or scenario.name
-    probe = probe_station(scenario, scenario.task.object, where)
+    probe = probe_station(scenario, scenario.task.object, where, "task.object")
     X_grasp = nominal_grasp_pose(probe)
     approach = X_grasp.rotation().matrix()[:, 2]
     X_start = RigidTransform(X_grasp.rotation(),
@@ -150,6 +156,7 @@ def _mounted_hmi(builder, scenario, station):
 def build_task(scenario: AssistedTaskScenario, meshcat, default_subgoals: dict) -> BuiltDiagram:
     """The task diagram; ``default_subgoals``: ``{assisted: [...], manual: [...]}``."""
     where = scenario.source or scenario.name
+    _check_drivers(scenario, where)
     check(scenario, where)
     q_start, X_grasp, place = _start_posture(scenario)
 
