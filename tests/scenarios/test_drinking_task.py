@@ -1,0 +1,48 @@
+"""The drinking task end to end: the main job with the default simulated participant."""
+
+import json
+
+import pytest
+
+from assistive_drake.cli import main
+
+
+@pytest.fixture(scope="module")
+def main_job(tmp_path_factory):
+    """``assistive-drake run drinking`` (seed 0), without the replay (tested elsewhere)."""
+    out = tmp_path_factory.mktemp("drinking")
+    assert main(["run", "drinking", "--no-html", "--no-progress", "--out", str(out)]) == 0
+    return out, json.loads((out / "metrics.json").read_text())
+
+
+@pytest.mark.slow
+def test_default_participant_drinks_and_puts_the_bottle_back(main_job):
+    _, m = main_job
+    assert m["success"] and m["task_complete"] and m["final_mode"] == "MOVE"
+    assert m["max_wall_penetration_m"] <= 0.01
+    assert not m["dropped"] and m["max_hold_gap_m"] < 0.05   # never dropped while held
+    assert m["bottle_upright_error_m"] <= 0.04 and m["object_tilt_deg"] < 10.0
+    skills = [target for _, _, target, _ in m["transitions"]]
+    for skill in ("grasp", "lift", "drink_tilt", "drink", "drink_untilt", "release", "open",
+                  "retract"):
+        assert skill in skills
+    # Who caused what: the user's triggers start grasp, drink, untilt and release; sensors
+    # end the skills (grasp check, position, contact, timeout).
+    causes = {target: cause for _, _, target, cause in m["transitions"]}
+    for skill in ("grasp", "drink_tilt", "drink_untilt", "release"):
+        assert causes[skill].startswith("user")
+    assert causes["lift"].startswith("sensor: grasp_valid")
+    assert causes["open"].startswith("sensor: contact")
+    assert 0.1 < m["assistive_fraction"] < 0.9
+    assert m["grasp_attempts"] >= 1 and m["failed_grasps"] == m["grasp_attempts"] - 1
+
+
+@pytest.mark.slow
+def test_main_job_writes_its_outputs(main_job):
+    out, m = main_job
+    assert (out / "timeline.png").stat().st_size > 20_000
+    for key in ("sim_time_s", "wall_time_s", "realtime_factor", "task_time_s",
+                "phase_times_s", "triggers"):
+        assert key in m
+    assert m["sim_time_s"] < 150.0  # it stops once the task is done
+    assert m["task_time_s"] < m["sim_time_s"]
