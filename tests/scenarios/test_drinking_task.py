@@ -46,3 +46,25 @@ def test_main_job_writes_its_outputs(main_job):
         assert key in m
     assert m["sim_time_s"] < 150.0  # it stops once the task is done
     assert m["task_time_s"] < m["sim_time_s"]
+
+
+@pytest.mark.slow
+def test_ideal_hmi_completes_the_task_and_puts_the_bottle_back_within_2_cm():
+    """The participant's intention itself as the HMI (no neurons, no decoder)."""
+    import dataclasses
+
+    from assistive_drake import load_scenario
+    from assistive_drake.build import build_diagram
+    from assistive_drake.hmi_config import HmiConfig, IdealHmi
+    from assistive_drake.simulate import simulate
+    scenario = load_scenario("drinking")
+    scenario = dataclasses.replace(scenario, hmi=HmiConfig(ideal=IdealHmi()))
+    m = simulate(build_diagram(scenario), 90.0, progress=False, record=False).metrics
+    assert m["success"] and m["final_mode"] == "MOVE" and not m["dropped"]
+    path = [(target, cause) for _, _, target, cause in m["transitions"]]
+    assert [t for t, _ in path] == ["grasp", "lift", "MOVE_WITH_OBJECT", "drink_tilt", "drink",
+                                    "drink_untilt", "MOVE_WITH_OBJECT", "release", "open",
+                                    "retract", "MOVE"]
+    assert path[4][1].startswith("sensor: position")    # tilted to its goal at the mouth
+    assert m["bottle_upright_error_m"] <= 0.02 and m["object_tilt_deg"] < 2.0
+    assert m["failed_grasps"] == 0 and m["max_wall_penetration_m"] <= 0.01
