@@ -95,9 +95,9 @@ class Skill:
     """Checked in order every planner period; the first that holds is taken."""
 
     def check(self, where: str, key: str, names: set) -> None:
-        if not self.name or self.name == FREE:
+        if not self.name or self.name in (FREE, "MOVE", "MOVE_WITH_OBJECT"):
             raise ScenarioError(f"{where}: {key}.name: expected a skill name other than "
-                                f"{FREE!r}, got {self.name!r}")
+                                f"{FREE!r}, MOVE and MOVE_WITH_OBJECT, got {self.name!r}")
         if len(self.velocity) != 3 or len(self.tilt_axis) != 3:
             raise ScenarioError(f"{where}: {key}: velocity and tilt_axis need 3 numbers")
         for i, v in enumerate(self.velocity):
@@ -177,8 +177,8 @@ class SkillLibrary:
 
 
 def library_path(name: str) -> Path:
-    """A library shipped with the package (``assisted``, ``manual``, ``pick_place``…) or a
-    path to a ``*.skills.yaml`` file."""
+    """A library shipped with the package (``assisted``, ``manual``) or a path to a
+    ``*.skills.yaml`` file."""
     path = Path(name)
     if path.suffix in (".yaml", ".yml"):
         return path
