@@ -9,7 +9,8 @@ from pydrake.systems.framework import LeafSystem
 
 from ..validation import ScenarioError, check_choice, check_number
 
-__all__ = ["DRINKING_SUBGOALS", "MANUAL_DRINKING_SUBGOALS", "PICK_PLACE_SUBGOALS", "ParticipantTask", "SubGoal"]
+__all__ = ["DRINKING_SUBGOALS", "MANUAL_DRINKING_SUBGOALS", "MANUAL_PICK_PLACE_SUBGOALS",
+           "PICK_PLACE_SUBGOALS", "ParticipantTask", "SubGoal"]
 
 
 @dataclasses.dataclass
@@ -49,8 +50,14 @@ MANUAL_DRINKING_SUBGOALS = [
 ]
 
 PICK_PLACE_SUBGOALS = [
-    SubGoal("align with the object, trigger the grasp", "object", until=["lift", "hold"]),
-    SubGoal("move above the goal, trigger the release", "place", until=["release", "open"]),
+    SubGoal("align with the object, trigger the grasp", "object", until=["lift"]),
+    SubGoal("move above the goal, trigger the release", "place", until=["release"]),
+    SubGoal("done: rest", "here", cue=False),
+]
+
+MANUAL_PICK_PLACE_SUBGOALS = [
+    SubGoal("align with the object, close the hand", "object", until=["hold"]),
+    SubGoal("carry it to the goal, open the hand", "place", until=["open"]),
     SubGoal("done: rest", "here", cue=False),
 ]
 

@@ -8,17 +8,16 @@ when the HMI is the participant or its ideal intention) + logs. The diagrams ``d
 
 # No `from __future__ import annotations`: yaml_load_typed reads the real field types.
 import dataclasses
-import math
 import typing
 from pathlib import Path
 
 import numpy as np
 from pydrake.math import RigidTransform
-from pydrake.systems.framework import Context, DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
 from ..hand.grasp_placement import nominal_grasp_pose, probe_station, solve_arm_ik
-from ..hmi_config import HmiConfig
+from ..hmi_config import HmiConfig, IdealHmi
 from ..parts import BuiltDiagram, add_face_tracker, add_hmi, add_logs, finish
 from ..perception.frame_position import FramePosition
 from ..perception.stereo_face_tracker import FaceTrackerConfig
@@ -56,6 +55,9 @@ class TaskConfig:
     place_offset: typing.List[float] = dataclasses.field(
         default_factory=lambda: [0.0, 0.0, 0.0])
     """The place target relative to the object's start, world, m (drinking: put it back)."""
+    grasp_height: float = 0.0
+    """The grasp point's height above the object's ``center`` frame, m (the glass is short:
+    grasped at its centre the hand touches the table)."""
     place_tolerance_m: float = 0.04
     """Success needs the object standing within this distance of the place target."""
     subgoals: typing.List[SubGoal] = dataclasses.field(default_factory=list)
@@ -98,6 +100,7 @@ def check(scenario: AssistedTaskScenario, where: str) -> None:
     load_library(scenario.planner.library_name(), where)
     t = scenario.task
     check_number(where, "task.start_distance", t.start_distance, low=0.0, high=0.4)
+    check_number(where, "task.grasp_height", t.grasp_height, low=-0.1, high=0.1)
     check_number(where, "task.place_tolerance_m", t.place_tolerance_m, low=0.0, low_open=True)
     check_number(where, "task.stop_after_done_s", t.stop_after_done_s, low=0.0)
     if len(t.place_offset) != 3:
@@ -111,7 +114,9 @@ def _start_posture(scenario: AssistedTaskScenario):
     """(q_start, X_WT at the grasp, place target) from the scene's default poses."""
     where = scenario.source or scenario.name
     probe = probe_station(scenario, scenario.task.object, where, "task.object")
-    X_grasp = nominal_grasp_pose(probe)
+    X_center = nominal_grasp_pose(probe)
+    X_grasp = RigidTransform(X_center.rotation(),
+                             X_center.translation() + [0.0, 0.0, scenario.task.grasp_height])
     approach = X_grasp.rotation().matrix()[:, 2]
     X_start = RigidTransform(X_grasp.rotation(),
                              X_grasp.translation() - scenario.task.start_distance * approach)
@@ -119,8 +124,40 @@ def _start_posture(scenario: AssistedTaskScenario):
     if q is None:
         raise ScenarioError(f"{where}: task.start_distance: no arm posture puts the TCP "
                             f"{scenario.task.start_distance} m behind the grasp pose")
-    place = X_grasp.translation() + np.asarray(scenario.task.place_offset, dtype=float)
+    place = X_center.translation() + np.asarray(scenario.task.place_offset, dtype=float)
     return q, X_grasp, place
+
+
+def add_arguments(parser) -> None:
+    """``run drinking|pick_place`` options."""
+    parser.add_argument("--assistance", choices=("on", "off"), default=None,
+                        help="off: the trigger only toggles the hand, the participant moves "
+                             "in 3-D (the shipped 3-D decoder)")
+    parser.add_argument("--hmi", choices=("participant", "ideal"), default=None,
+                        help="participant: simulated BCI (default); ideal: its intention "
+                             "itself, without neurons or decoder")
+
+
+def apply_arguments(scenario: AssistedTaskScenario, args) -> AssistedTaskScenario:
+    """The scenario with the options applied (a new scenario; the file's is not changed)."""
+    hmi, planner = scenario.hmi, scenario.planner
+    dims = 2
+    if args.assistance is not None:
+        planner = dataclasses.replace(planner, assistance=args.assistance == "on")
+    if not planner.assistance:
+        dims = 3
+        if hmi.participant is not None and hmi.participant.decoder.endswith("decoder_2d.npz"):
+            hmi = dataclasses.replace(hmi, participant=dataclasses.replace(
+                hmi.participant,
+                decoder=hmi.participant.decoder.replace("decoder_2d.npz", "decoder_3d.npz")))
+    if args.hmi == "ideal":
+        intent = (hmi.participant.participant.intent
+                  if hmi.participant is not None and hmi.participant.participant is not None
+                  else IdealHmi().intent)
+        hmi = HmiConfig(ideal=IdealHmi(intent=intent, dims=dims))
+    elif hmi.ideal is not None and hmi.ideal.dims != dims:
+        hmi = HmiConfig(ideal=dataclasses.replace(hmi.ideal, dims=dims))
+    return dataclasses.replace(scenario, hmi=hmi, planner=planner)
 
 
 def _roomiest_posture(probe, X_WT, tries: int = 10):
@@ -241,5 +278,5 @@ def build_task(scenario: AssistedTaskScenario, meshcat, default_subgoals: dict) 
     built = finish(builder, station, meshcat=meshcat, logs=logs, parts=parts,
                    start_positions=q_start)
     from . import _task_metrics
-    _task_metrics.attach(built, X_grasp=X_grasp, place=place)
+    _task_metrics.attach(built, place=place)
     return built

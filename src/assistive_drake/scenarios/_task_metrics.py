@@ -13,15 +13,13 @@ from ..planner import FREE_MODES
 __all__ = ["attach"]
 
 
-def attach(built: BuiltDiagram, *, X_grasp, place) -> None:
+def attach(built: BuiltDiagram, *, place) -> None:
     """Sets the built task diagram's metrics, figure, progress status, stop test, summary."""
     scenario, station = built.scenario, built.station
     plant = station.plant
     planner = built.parts["planner"]
     task = built.parts.get("participant_task")
     obj = plant.GetModelInstanceByName(scenario.task.object)
-    (body_index,) = plant.GetBodyIndices(obj)[:1]
-    body = plant.get_body(body_index)
     center = plant.GetFrameByName("center", obj)
     names = planner.mode_names
     place = np.asarray(place, dtype=float)
@@ -120,7 +118,8 @@ def attach(built: BuiltDiagram, *, X_grasp, place) -> None:
             "bottle_upright_error_m": error,
             "object_tilt_deg": tilt,
             "object_displacement_m": float(np.linalg.norm(
-                X_WO.translation() - X_grasp.translation())),
+                X_WO.translation() - center.CalcPoseInWorld(
+                    plant.GetMyContextFromRoot(initial)).translation())),
             "final_mode": planner.mode(pc),
             "transitions": [[round(r.t, 3), r.source, r.target, r.cause] for r in transitions],
         })
