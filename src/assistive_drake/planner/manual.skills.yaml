@@ -13,8 +13,9 @@ skills:
 - name: hold
   description: a valid grasp - the object's mass becomes the payload
   payload: set
+  release_block: true             # the bottle the hand pushed while aligning is held now
   exits:
-  - {condition: timeout, next: free}
+  - {condition: timeout, after_s: 0.1, next: free}
 - name: open
   description: open the hand; the object's mass leaves the payload
   when: {hand_closed: true}
