@@ -90,11 +90,16 @@ class Run:
         return port.Eval(context if context is not None else self.context).copy()
 
     def payload_at(self, t, mass=None):
-        """payload_kg at time t (the state as it is now), on a copy of the context."""
+        """payload_kg held over [t − period, t) (t on the planner's grid, after the last
+        update), inputs as they are now: the update at t − period sets it to the ramp's value
+        at t (the period ahead), simulated on a copy of the context."""
+        from pydrake.systems.analysis import Simulator
         context = self.context.Clone()
-        context.SetTime(t)
         if mass is not None:
             self.planner.object_mass_parameter(context).SetAtIndex(0, mass)
+        update = round((t - self.period) / self.period)
+        if update >= self.k:
+            Simulator(self.planner, context).AdvanceTo(update * self.period + 1e-6)
         return self.out("payload_kg", context)[0]
 
     @property
@@ -227,15 +232,16 @@ def test_valid_grasp_lifts_after_the_check_time_and_the_payload_ramps():
     assert run.out("release_block")[0] == 1.0
     # The lift: straight up at 8 cm/s, decoded velocity not passed.
     np.testing.assert_allclose(run.out("V_WT_commanded"), [0, 0, 0, 0, 0, 0.08], atol=1e-15)
-    # Payload: 0 → 0.6 kg over 0.3 s from the lift's start, linearly.
+    # Payload: 0 → 0.6 kg over 0.3 s from the lift's start, linearly, held per 20 ms period
+    # (each update sets the value for the period ahead: 0.02 s in, 0.6·0.02/0.3).
     t = run.last.t
-    assert run.payload_at(t) == pytest.approx(0.0, abs=1e-12)
-    assert run.payload_at(t + 0.075) == pytest.approx(0.15)
-    assert run.payload_at(t + 0.15) == pytest.approx(0.3)  # midpoint: half the mass
+    assert run.out("payload_kg")[0] == pytest.approx(0.04)
+    assert run.payload_at(t + 0.06) == pytest.approx(0.12)
+    assert run.payload_at(t + 0.16) == pytest.approx(0.32)
     assert run.payload_at(t + 0.3) == pytest.approx(0.6)
     assert run.payload_at(t + 2.0) == pytest.approx(0.6)
-    # The mass is a numeric parameter (the fill is a run-time choice): 1 kg, midpoint 0.5.
-    assert run.payload_at(t + 0.15, mass=1.0) == pytest.approx(0.5)
+    # The mass is a numeric parameter (the fill is a run-time choice): 1 kg, 0.16/0.3 of it.
+    assert run.payload_at(t + 0.16, mass=1.0) == pytest.approx(0.16 / 0.3)
     run.step(20)
     assert run.mode == "lift" and run.out("release_block")[0] == 1.0
     assert run.out("payload_kg")[0] == pytest.approx(MASS)
@@ -252,8 +258,9 @@ def test_lift_exits_on_position_into_move_with_object():
     assert (run.last.source, run.last.target) == ("lift", "MOVE_WITH_OBJECT")
     assert run.last.cause == "sensor: position (0.198 m, 0.0°)"
     assert run.out("release_block")[0] == 0.0
-    # The ramp goes on across the mode change: 0.08 s of its 0.3 s, 0.6·0.08/0.3 = 0.16 kg.
-    assert run.out("payload_kg")[0] == pytest.approx(0.16, abs=1e-5)
+    # The ramp goes on across the mode change: the period ahead ends 0.1 s into its 0.3 s,
+    # 0.6·0.1/0.3 = 0.2 kg.
+    assert run.out("payload_kg")[0] == pytest.approx(0.2, abs=1e-5)
     assert run.payload_at(run.t + 1.0) == pytest.approx(MASS)
     np.testing.assert_array_equal(run.out("hand_command"), [HandMode.GRASP, 2.0])
     # Free control again: the decoded velocity passes.
@@ -348,8 +355,8 @@ def test_release_open_retract():
     np.testing.assert_array_equal(run.out("hand_command"), [HandMode.OPEN, 0.0])
     np.testing.assert_allclose(run.out("V_WT_commanded"), np.zeros(6), atol=1e-15)
     t_open = run.last.t
-    assert run.payload_at(t_open) == pytest.approx(MASS)
-    assert run.payload_at(t_open + 0.15) == pytest.approx(0.3)
+    assert run.out("payload_kg")[0] == pytest.approx(MASS * (1 - 0.02 / 0.3))  # period ahead
+    assert run.payload_at(t_open + 0.16) == pytest.approx(0.6 * (1 - 0.16 / 0.3))
     assert run.payload_at(t_open + 0.3) == pytest.approx(0.0, abs=1e-12)
     run.set(contact=[0.0])
     run.step(39)
@@ -597,9 +604,12 @@ def test_manual_library_toggles_the_hand():
     assert run.mode == "hold"
     t_hold = run.last.t
     assert run.last.cause == "sensor: grasp_valid (VALID)"
+    assert run.out("release_block")[0] == 1.0  # the aligning push's block is released
+    run.step(4)
+    assert run.mode == "hold"
     run.step(1)
-    assert run.mode == "MOVE_WITH_OBJECT" and run.last.cause == "sensor: timeout after 0.02 s"
-    assert run.payload_at(t_hold + 0.15) == pytest.approx(MASS / 2)
+    assert run.mode == "MOVE_WITH_OBJECT" and run.last.cause == "sensor: timeout after 0.10 s"
+    assert run.payload_at(t_hold + 0.16) == pytest.approx(MASS * 0.16 / 0.3)
     run.step(20)
     assert run.out("payload_kg")[0] == pytest.approx(MASS)
     np.testing.assert_array_equal(run.out("hand_command"), [HandMode.GRASP, 2.0])
@@ -611,7 +621,7 @@ def test_manual_library_toggles_the_hand():
     assert run.mode == "open"
     np.testing.assert_array_equal(run.out("hand_command"), [HandMode.OPEN, 0.0])
     t_open = run.last.t
-    assert run.payload_at(t_open + 0.15) == pytest.approx(MASS / 2)
+    assert run.payload_at(t_open + 0.16) == pytest.approx(MASS * (1 - 0.16 / 0.3))
     run.step(40)
     assert run.mode == "MOVE" and run.out("payload_kg")[0] == 0.0
     assert run.suggestion == "close"

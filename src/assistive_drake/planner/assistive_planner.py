@@ -133,7 +133,9 @@ class AssistivePlanner(LeafSystem):
       and the orientation goal is reached within ``tolerance_deg``.
     * A skill's hand command (``[HandMode, force]``) and payload change (``set``: holding,
       ``clear``) apply when it starts. ``payload_kg`` ramps between 0 and the object's mass
-      (a numeric parameter: the fill is a run-time choice) over ``payload_ramp_s``.
+      (a numeric parameter: the fill is a run-time choice) over ``payload_ramp_s``, in
+      steps of the planner's period (its value for the period ahead, held: the kernel's
+      model changes only at the planner's updates).
       ``release_block`` is 1 while a skill with ``release_block`` runs (the kernel forgets
       the direction an earlier contact blocked: the lift after a valid grasp).
 
@@ -160,12 +162,13 @@ class AssistivePlanner(LeafSystem):
                            ("p_WMouth", 3), ("sudden_motion", 1)):
             self._inputs[name] = self.DeclareVectorInputPort(name=name, size=size)
         # [mode, t_mode, p_start (3), q_start (4), q_upright (4), hand (2), holding,
-        #  t_payload, hand_closed, trigger_last, ignored, rejected, suggestion, V_skill (6)]
+        #  t_payload, hand_closed, trigger_last, ignored, rejected, suggestion, V_skill (6),
+        #  payload fraction]
         self._S = S = dict(mode=0, t_mode=1, p_start=slice(2, 5), q_start=slice(5, 9),
                            q_up=slice(9, 13), hand=slice(13, 15), holding=15, t_payload=16,
                            closed=17, trig=18, ignored=19, rejected=20, suggestion=21,
-                           V=slice(22, 28))
-        x0 = np.zeros(28)
+                           V=slice(22, 28), fraction=28)
+        x0 = np.zeros(29)
         x0[S["q_start"]] = x0[S["q_up"]] = [1.0, 0.0, 0.0, 0.0]
         x0[S["hand"]] = [float(HandMode.OPEN), 0.0]
         x0[S["t_payload"]] = -1e9
@@ -184,8 +187,8 @@ class AssistivePlanner(LeafSystem):
                 "hand_command", 2, self._slice_calc(S["hand"]), prerequisites_of_calc=xd),
             "payload_kg": self.DeclareVectorOutputPort(
                 "payload_kg", 1, self._calc_payload,
-                prerequisites_of_calc={self.xd_ticket(), self.time_ticket(),
-                                       self.numeric_parameter_ticket(NumericParameterIndex(self._mass))}),
+                prerequisites_of_calc={self.xd_ticket(), self.numeric_parameter_ticket(
+                    NumericParameterIndex(self._mass))}),
             "release_block": self.DeclareVectorOutputPort(
                 "release_block", 1, self._calc_release, prerequisites_of_calc=xd),
             "suggestion": self.DeclareVectorOutputPort(
@@ -317,12 +320,14 @@ class AssistivePlanner(LeafSystem):
         output.SetAtIndex(0, 1.0 if mode >= 2 and self._skills[mode - 2].release_block else 0.0)
 
     def _calc_payload(self, context, output):
-        x = self._x(context)
         mass = context.get_numeric_parameter(self._mass).GetAtIndex(0)
+        output.SetAtIndex(0, mass * self._x(context)[self._S["fraction"]])
+
+    def _payload_fraction(self, x, t) -> float:
+        """The held fraction of the object's mass at t: a ramp of ``payload_ramp_s``."""
         ramp = self._params.payload_ramp_s
-        s = 1.0 if ramp <= 0 else min(1.0, max(0.0, (context.get_time() - x[self._S["t_payload"]])
-                                                / ramp))
-        output.SetAtIndex(0, mass * (s if x[self._S["holding"]] > 0.5 else 1.0 - s))
+        s = 1.0 if ramp <= 0 else min(1.0, max(0.0, (t - x[self._S["t_payload"]]) / ramp))
+        return s if x[self._S["holding"]] > 0.5 else 1.0 - s
 
     def _targets(self, context) -> dict[str, np.ndarray]:
         nan = np.full(3, np.nan)
@@ -485,6 +490,9 @@ class AssistivePlanner(LeafSystem):
             next_state.get_mutable_abstract_state(self._records).set_value(
                 self.transitions(context) + (PlannerTransition(t, source, target, cause),))
             _log.info("planner: %.2f s %s → %s (%s)", t, source, target, cause)
+        # The payload is the planner's (50 Hz) output: sampled at its updates, it changes the
+        # kernel's model (and invalidates its kinematics) only then.
+        x[S["fraction"]] = self._payload_fraction(x, t + self._params.period)
         if x[S["mode"]] < 2:
             x[S["suggestion"]] = self._applicable(context, x)
         else:
