@@ -170,8 +170,11 @@ class HmiPart:
 
 
 def add_hmi(builder: DiagramBuilder, config, *, where: str = "",
-            base_dir: str = ".") -> HmiPart:
+            base_dir: str = ".", session: int | None = None) -> HmiPart:
     """Adds the HMI that ``config`` (:class:`~assistive_drake.hmi_config.HmiConfig`) selects.
+
+    ``session`` (the run's seed) gives the simulated participant a new recording session:
+    the same neurons (the decoder's), new spike noise and drift.
 
     Systems are named ``participant``, ``kalman_decoder``, ``trigger_classifier`` (the
     simulated BCI), ``participant_intent``, ``ideal_velocity`` (the ideal HMI: the intention
@@ -200,6 +203,9 @@ def add_hmi(builder: DiagramBuilder, config, *, where: str = "",
         if params is None:
             raise ScenarioError(f"{where}: hmi.participant.participant: the decoder file has "
                                 f"no participant; give one")
+        if session is not None:
+            params = dataclasses.replace(params, population=dataclasses.replace(
+                params.population, session=int(session)))
         participant = builder.AddNamedSystem("participant", SimulatedParticipant(params))
         decoder = builder.AddNamedSystem(
             "kalman_decoder", KalmanVelocityDecoder(decoder_file.decoder, c.steady_state))

@@ -187,7 +187,10 @@ def _roomiest_posture(probe, X_WT, tries: int = 10):
 def _mounted_hmi(builder, scenario, station):
     where = scenario.source or scenario.name
     base = Path(scenario.source).parent if scenario.source else Path(".")
-    return add_hmi(builder, scenario.hmi, where=where, base_dir=str(base))
+    # A trial's seed is the participant's recording session (calibration used 0 and up:
+    # trials count from 1000): the decoder's neurons, new noise.
+    return add_hmi(builder, scenario.hmi, where=where, base_dir=str(base),
+                   session=1000 + scenario.simulation.seed)
 
 
 def build_task(scenario: AssistedTaskScenario, meshcat, default_subgoals: dict) -> BuiltDiagram:
