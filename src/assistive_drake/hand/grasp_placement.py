@@ -75,6 +75,17 @@ def probe_station(scenario, object_instance: str, where: str = "",
         plant, arm, hand, bottle)
 
 
+def arm_posture_hook(model_instance: str, q):
+    """A ``pre_finalize`` hook of :func:`~assistive_drake.station.add_station` that makes
+    ``q`` the default of the arm's one-DoF joints (the kernel starts where the arm is)."""
+    def hook(plant, parser):
+        arm = plant.GetModelInstanceByName(model_instance)
+        joints = [plant.get_joint(j) for j in plant.GetJointIndices(arm)]
+        for joint, value in zip([j for j in joints if j.num_positions() == 1], q):
+            joint.set_default_positions([value])
+    return hook
+
+
 def nominal_grasp_pose(station) -> RigidTransform:
     """X_WT of the aligned grasp: TCP on the bottle's axis at its centre, hand x up, hand z
     (approach) horizontal from the arm's base toward the bottle."""

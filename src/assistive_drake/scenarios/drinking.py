@@ -15,7 +15,7 @@ from pydrake.geometry import Meshcat
 
 from ..parts import BuiltDiagram
 from ..planner import DRINKING_SUBGOALS, MANUAL_DRINKING_SUBGOALS
-from ._assisted_task import (AssistedTaskScenario, add_arguments, apply_arguments, build_task,
+from ..assisted_task import (AssistedTaskScenario, add_arguments, apply_arguments, build_task,
                              check as _check)
 
 __all__ = ["DrinkingScenario", "SCHEMA", "add_arguments", "apply_arguments", "build", "check"]

@@ -27,9 +27,9 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from ..control import VelocityProfileSource
 from ..hand import FINGERS, GraspPayload, GraspPayloadParams, GraspState, HandMode
-from ..hand.grasp_placement import (GraspPlacement, PlacementRun, placement_poses,
-                                    probe_station, run_placement, set_placement,
-                                    solve_arm_ik)
+from ..hand.grasp_placement import (GraspPlacement, PlacementRun, arm_posture_hook,
+                                    placement_poses, probe_station, run_placement,
+                                    set_placement, solve_arm_ik)
 from ..hand.grasp_truth import bottle_in_hand
 from ..parts import BuiltDiagram, add_logs, finish
 from ..scenario import BOTTLE_FILL_MASS_KG, Scenario, ScenarioError
@@ -196,12 +196,7 @@ def build(scenario: GraspScenario, meshcat: Meshcat | None = None) -> BuiltDiagr
     """Station (arm: kernel, hand: cascade) + script + payload from the grasp check + logs."""
     q_start = start_posture(scenario)
 
-    def at_start_posture(plant, parser):  # before Finalize: the kernel starts here
-        arm = plant.GetModelInstanceByName(scenario.drivers.arm.model_instance)
-        joints = [plant.get_joint(j) for j in plant.GetJointIndices(arm)]
-        for joint, q in zip([j for j in joints if j.num_positions() == 1], q_start):
-            joint.set_default_positions([q])
-
+    at_start_posture = arm_posture_hook(scenario.drivers.arm.model_instance, q_start)
     builder = DiagramBuilder()
     station = add_station(builder, scenario, pre_finalize=at_start_posture)
     _, _, approach = placement_poses(station, scenario.placement,

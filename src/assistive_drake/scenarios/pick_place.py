@@ -12,7 +12,7 @@ from pydrake.geometry import Meshcat
 
 from ..parts import BuiltDiagram
 from ..planner import PICK_PLACE_SUBGOALS, MANUAL_PICK_PLACE_SUBGOALS
-from ._assisted_task import (AssistedTaskScenario, add_arguments, apply_arguments, build_task,
+from ..assisted_task import (AssistedTaskScenario, add_arguments, apply_arguments, build_task,
                              check as _check)
 
 __all__ = ["PickPlaceScenario", "SCHEMA", "add_arguments", "apply_arguments", "build", "check"]

@@ -16,16 +16,17 @@ from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
-from ..hand.grasp_placement import nominal_grasp_pose, probe_station, solve_arm_ik
-from ..hmi_config import HmiConfig, IdealHmi
-from ..parts import BuiltDiagram, add_face_tracker, add_hmi, add_logs, finish
-from ..perception.frame_position import FramePosition
-from ..perception.stereo_face_tracker import FaceTrackerConfig
-from ..planner import (AssistivePlanner, ParticipantTask, PlannerParams, SubGoal,
+from .hand.grasp_placement import (arm_posture_hook, nominal_grasp_pose, probe_station,
+                                   solve_arm_ik)
+from .hmi_config import HmiConfig, IdealHmi
+from .parts import BuiltDiagram, add_face_tracker, add_hmi, add_logs, finish
+from .perception.frame_position import FramePosition
+from .perception.stereo_face_tracker import FaceTrackerConfig
+from .planner import (AssistivePlanner, ParticipantTask, PlannerParams, SubGoal,
                        load_library)
-from ..scenario import BOTTLE_FILL_MASS_KG, Scenario, ScenarioError
-from ..station import add_station
-from ..validation import check_number
+from .scenario import BOTTLE_FILL_MASS_KG, Scenario, ScenarioError
+from .station import add_station
+from .validation import check_number
 
 __all__ = ["AssistedTaskScenario", "PlannerConfig", "TaskConfig", "TaskPerception",
            "build_task"]
@@ -200,12 +201,7 @@ def build_task(scenario: AssistedTaskScenario, meshcat, default_subgoals: dict) 
     check(scenario, where)
     q_start, X_grasp, place = _start_posture(scenario)
 
-    def at_start_posture(plant, parser):  # before Finalize: the kernel starts here
-        arm = plant.GetModelInstanceByName(scenario.drivers.arm.model_instance)
-        joints = [plant.get_joint(j) for j in plant.GetJointIndices(arm)]
-        for joint, q in zip([j for j in joints if j.num_positions() == 1], q_start):
-            joint.set_default_positions([q])
-
+    at_start_posture = arm_posture_hook(scenario.drivers.arm.model_instance, q_start)
     builder = DiagramBuilder()
     station = add_station(builder, scenario, pre_finalize=at_start_posture)
     plant = station.plant
@@ -280,6 +276,6 @@ def build_task(scenario: AssistedTaskScenario, meshcat, default_subgoals: dict) 
     logs = add_logs(builder, ports, scenario.log_period)
     built = finish(builder, station, meshcat=meshcat, logs=logs, parts=parts,
                    start_positions=q_start)
-    from . import _task_metrics
-    _task_metrics.attach(built, place=place)
+    from . import task_metrics
+    task_metrics.attach(built, place=place)
     return built

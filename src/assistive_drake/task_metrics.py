@@ -5,10 +5,10 @@ import math
 import numpy as np
 from pydrake.systems.framework import Context
 
-from ..analysis.timeline_plots import assistive_fraction, plot_task_timeline
-from ..control.virtual_environment import walls_from_params
-from ..parts import BuiltDiagram
-from ..planner import FREE_MODES
+from .analysis.timeline_plots import assistive_fraction, plot_task_timeline
+from .control.virtual_environment import walls_from_params
+from .parts import BuiltDiagram
+from .planner import FREE_MODES
 
 __all__ = ["attach"]
 
