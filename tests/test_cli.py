@@ -16,7 +16,8 @@ def test_run_writes_metrics_and_figure(tmp_path, capsys):
     assert main(["run", "drinking", "--duration", "0.1", "--no-html", "--no-progress",
                  "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert out.startswith("FAILED: task time not completed")  # 0.1 s: the task has begun
+    summary = [line for line in out.splitlines() if not line.startswith("note:")]
+    assert summary[0].startswith("FAILED: task time not completed")  # 0.1 s: it has begun
     assert "phases: align with the bottle" in out
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     for key in ("sim_time_s", "wall_time_s", "realtime_factor", "success", "task_time_s",

@@ -125,6 +125,36 @@ def test_yaml_number_quirk_is_accepted(tmp_path):
     assert load_scenario(path).plant_config.time_step == pytest.approx(1e-3)
 
 
+def test_a_file_on_a_base_changes_only_what_it_says(tmp_path):
+    path = tmp_path / "short.scenario.yaml"
+    path.write_text("base: drinking\nsimulation: {duration: 5.0}\n"
+                    "hmi: {participant: null, ideal: {}}\n")
+    s, base = load_scenario(path), load_scenario("drinking")
+    assert s.name == "short" and s.source == str(path)
+    assert s.simulation.duration == 5.0 and s.simulation.seed == base.simulation.seed
+    assert s.hmi.participant is None and s.hmi.ideal is not None   # null removes a key
+    assert s.drivers == base.drivers
+    assert [d.add_directives.file for d in s.directives] == [
+        d.add_directives.file for d in base.directives]
+    assert s.description == ""
+
+
+@pytest.mark.parametrize("body,fragment", [
+    ("base: nope\n", "base: unknown scenario 'nope'"),
+    ("base: loop_b.scenario.yaml\n", "leads back to this file"),
+    ("base: [drinking]\n", "base: expected"),
+    ("base: drinking\nsimulation: {duraton: 1}\n", "simulation.duraton: unknown key"),
+])
+def test_bad_base_gives_one_line_error(tmp_path, body, fragment):
+    (tmp_path / "loop_b.scenario.yaml").write_text("base: loop_a.scenario.yaml\n")
+    path = tmp_path / "loop_a.scenario.yaml"
+    path.write_text(body)
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    message = str(info.value)
+    assert "\n" not in message and fragment in message, message
+
+
 def test_unknown_name_lists_known():
     with pytest.raises(ScenarioError, match="unknown scenario 'nope' \\(known: .*drinking"):
         load_scenario("nope")

@@ -18,6 +18,7 @@ from pydrake.systems.primitives import MatrixGain
 
 from .hand.grasp_placement import (arm_posture_hook, nominal_grasp_pose, probe_station,
                                    solve_arm_ik)
+from .head_script import HeadScript, add_head_script
 from .hmi_config import HmiConfig, IdealHmi
 from .parts import BuiltDiagram, add_face_tracker, add_hmi, add_logs, finish
 from .perception.frame_position import FramePosition
@@ -73,6 +74,9 @@ class TaskPerception:
     """The mouth comes from the stereo face tracker (cameras in ``drivers.cameras``), and its
     sudden-motion flag makes the planner back off; otherwise the true mouth frame."""
     tracker: FaceTrackerConfig = dataclasses.field(default_factory=FaceTrackerConfig)
+    head: HeadScript = dataclasses.field(default_factory=HeadScript)
+    """The articulated user's scripted head (``seated_user_articulated.sdf``; empty: still).
+    Ignored for the rigid user."""
 
 
 @dataclasses.dataclass
@@ -109,6 +113,7 @@ def check(scenario: AssistedTaskScenario, where: str) -> None:
     check_number(where, "log_period", scenario.log_period, low=0.0, low_open=True, high=0.1)
     if scenario.perception.face_tracker:
         scenario.perception.tracker.check(where, "perception.tracker")
+    scenario.perception.head.check(where, "perception.head", required=False)
 
 
 def _start_posture(scenario: AssistedTaskScenario):
@@ -218,19 +223,25 @@ def build_task(scenario: AssistedTaskScenario, meshcat, default_subgoals: dict) 
         plant, plant.GetFrameByName("center", obj)))
     builder.Connect(station.output("body_poses"), p_obj.get_input_port_body_poses())
     parts = {"hmi": hmi, "planner": planner}
+    user_model = scenario.perception.tracker.user_model
+    user = (plant.GetModelInstanceByName(user_model)
+            if plant.HasModelInstanceNamed(user_model) else None)
+    if user is not None and plant.num_actuated_dofs(user) > 0:
+        parts["head_motion"] = add_head_script(builder, station, scenario.perception.head,
+                                               "perception.head")
+    mouth = None
+    if user is not None and plant.HasFrameNamed("mouth", user):
+        mouth = builder.AddNamedSystem("mouth_position", FramePosition(
+            plant, plant.GetFrameByName("mouth", user)))
+        builder.Connect(station.output("body_poses"), mouth.get_input_port_body_poses())
     tracker = None
     if scenario.perception.face_tracker:
         tracker = add_face_tracker(builder, station, scenario.perception.tracker)
         builder.Connect(tracker.p_WMouth, planner.get_input_port_p_WMouth())
         builder.Connect(tracker.sudden_motion, planner.get_input_port_sudden_motion())
         parts["face_tracker"] = tracker
-    elif plant.HasModelInstanceNamed(scenario.perception.tracker.user_model):
-        user = plant.GetModelInstanceByName(scenario.perception.tracker.user_model)
-        if plant.HasFrameNamed("mouth", user):
-            mouth = builder.AddNamedSystem("mouth_position", FramePosition(
-                plant, plant.GetFrameByName("mouth", user)))
-            builder.Connect(station.output("body_poses"), mouth.get_input_port_body_poses())
-            builder.Connect(mouth.get_output_port_p_WF(), planner.get_input_port_p_WMouth())
+    elif mouth is not None:
+        builder.Connect(mouth.get_output_port_p_WF(), planner.get_input_port_p_WMouth())
     for port, source in (("velocity", hmi.velocity), ("trigger", hmi.trigger),
                          ("X_WT", station.output("arm.X_WT")),
                          ("contact", station.output("arm.contact")),
@@ -272,7 +283,10 @@ def build_task(scenario: AssistedTaskScenario, meshcat, default_subgoals: dict) 
         ports["subgoal"] = task.get_output_port_subgoal()
     if tracker is not None:
         ports["p_WMouth_tracked"] = tracker.p_WMouth
+        ports["tracker_valid"] = tracker.valid
         ports["sudden_motion"] = tracker.sudden_motion
+        if mouth is not None:
+            ports["p_WMouth_true"] = mouth.get_output_port_p_WF()
     logs = add_logs(builder, ports, scenario.log_period)
     built = finish(builder, station, meshcat=meshcat, logs=logs, parts=parts,
                    start_positions=q_start)

@@ -14,7 +14,7 @@ import typing
 from pathlib import Path
 
 import numpy as np
-from pydrake.common.yaml import yaml_load, yaml_load_typed
+from pydrake.common.yaml import yaml_dump, yaml_load, yaml_load_typed
 from pydrake.multibody.parsing import ModelDirective, PackageMap
 from pydrake.multibody.plant import MultibodyPlantConfig
 
@@ -110,17 +110,26 @@ def scenario_path(name_or_path: str | Path) -> Path:
     return path
 
 
-def load_scenario(name_or_path: str | Path) -> Scenario:
-    """Loads and validates a scenario by name (``"drinking"``) or file path.
+def _merge(base: dict, over: dict) -> dict:
+    """``over`` on top of ``base``: mappings merge key by key, anything else replaces, and a
+    key set to null is removed (e.g. ``hand: {cascade: null, hold: {}}``)."""
+    out = dict(base)
+    for key, value in over.items():
+        if value is None:
+            out.pop(key, None)
+        elif isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = value
+    return out
 
-    Raises:
-        ScenarioError: one line naming the file, the key and what was expected.
-    """
-    path = scenario_path(name_or_path)
+
+def _read_raw(path: Path, chain: tuple = ()) -> tuple[dict, bool]:
+    """The file's mapping, on top of its ``base:`` scenario's (recursively); and whether a
+    base was merged."""
     where = str(path)
-    text = path.read_text()
     try:
-        raw = yaml_load(data=text)
+        raw = yaml_load(data=path.read_text())
     except Exception as e:  # the YAML parser's messages span several lines
         first = " ".join(str(e).split())
         raise ScenarioError(f"{where}: not valid YAML: {first}") from None
@@ -128,6 +137,38 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         raw = {}
     if not isinstance(raw, dict):
         raise ScenarioError(f"{where}: expected a mapping of scenario keys at the top level")
+    if "base" not in raw:
+        return raw, False
+    base = raw.pop("base")
+    check_schema(str, base, where, path="base")
+    relative = path.parent / base
+    try:
+        base_path = scenario_path(relative if relative.is_file() else base)
+    except ScenarioError as e:
+        raise ScenarioError(f"{where}: base: {e}") from None
+    if base_path.resolve() in chain + (path.resolve(),):
+        raise ScenarioError(f"{where}: base: {base!r} leads back to this file")
+    base_raw, _ = _read_raw(base_path, chain + (path.resolve(),))
+    for key in ("name", "description"):
+        base_raw.pop(key, None)
+    return _merge(base_raw, raw), True
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """Loads and validates a scenario by name (``"drinking"``) or file path.
+
+    A file may start from another scenario: ``base: drinking`` (a shipped name, or a path
+    relative to the file) takes that file's keys and puts this file's on top (mappings
+    merge key by key, lists and numbers replace, ``null`` removes a key; relative paths in
+    either resolve against this file's folder).
+
+    Raises:
+        ScenarioError: one line naming the file, the key and what was expected.
+    """
+    path = scenario_path(name_or_path)
+    where = str(path)
+    raw, merged = _read_raw(path)
+    text = yaml_dump(raw) if merged else path.read_text()
     if "source" in raw:
         raise ScenarioError(f"{where}: source: set by load_scenario, not allowed in the file")
     if "diagram" not in raw:

@@ -123,12 +123,8 @@ def attach(built: BuiltDiagram, *, place) -> None:
             "final_mode": planner.mode(pc),
             "transitions": [[round(r.t, 3), r.source, r.target, r.cause] for r in transitions],
         })
-        if "p_WMouth_tracked" in log.data:
-            true = _true_mouth(plant, X, scenario)
-            if true is not None:
-                seen = log.trace("p_WMouth_tracked")
-                out["mouth_tracking_error_max_m"] = float(np.max(np.linalg.norm(
-                    seen[:, 5:] - true[:, 5:], axis=0)))
+        if "p_WMouth_true" in log.data:
+            out.update(_tracking_metrics(log, transitions, planner.library))
         return out
 
     def figure(context: Context):
@@ -170,15 +166,22 @@ def _subgoal_start(log, k: int) -> float | None:
     return float(log.times[inside[0]]) if inside.size else None
 
 
-def _true_mouth(plant, X, scenario) -> np.ndarray | None:
-    name = scenario.perception.tracker.user_model
-    if not plant.HasModelInstanceNamed(name):
-        return None
-    frame = plant.GetFrameByName("mouth", plant.GetModelInstanceByName(name))
-    scratch = plant.CreateDefaultContext()
-    out = []
-    for i in range(X.shape[1]):
-        plant.SetPositionsAndVelocities(scratch, X[:, i])
-        out.append(frame.CalcPoseInWorld(scratch).translation())
-    return np.array(out).T
-
+def _tracking_metrics(log, transitions, library) -> dict:
+    """The face tracker's mouth against the model's (valid frames; the estimate is the last
+    frame's), at the starts of the skills a trigger near the mouth begins, and the backs-off
+    its sudden-motion flag caused."""
+    error = np.linalg.norm(log.trace("p_WMouth_tracked") - log.trace("p_WMouth_true"), axis=0)
+    valid = log.trace("tracker_valid")[0] > 0.5
+    at_mouth = {s.name for s in library.skills if s.when is not None and s.when.near == "mouth"}
+    starts = [r.t for r in transitions if r.target in at_mouth]
+    at = [float(error[min(np.searchsorted(log.times, t), error.size - 1)]) for t in starts]
+    flag = log.trace("sudden_motion")[0] > 0.5
+    return {
+        "mouth_tracking_error_max_m": float(error[valid].max()) if valid.any() else None,
+        "mouth_tracking_error_median_m": (float(np.median(error[valid])) if valid.any()
+                                          else None),
+        "mouth_tracking_error_at_drink_m": max(at) if at else None,
+        "tracker_valid_fraction": float(valid.mean()) if valid.size else 0.0,
+        "sudden_motions": int(np.sum(flag[1:] & ~flag[:-1]) + (flag[:1].sum())),
+        "back_offs": sum("sudden_motion" in r.cause for r in transitions),
+    }

@@ -7,8 +7,8 @@ import dataclasses
 import pytest
 
 from assistive_drake import build_diagram, load_scenario, simulate
-from assistive_drake.scenarios.face_tracking import (HeadWaypoint, check,
-                                                     scripted_sudden_onset)
+from assistive_drake.head_script import HeadWaypoint, scripted_sudden_onset
+from assistive_drake.scenarios.face_tracking import check
 from assistive_drake.validation import ScenarioError
 
 #: A 3 s version: still, a slow sway, the sudden forward motion at 1.8 s, hold.

@@ -11,41 +11,21 @@ whose velocity command goes to ``arm.V_WT_commanded``.
 """
 
 import dataclasses
-import typing
 
 import numpy as np
 from matplotlib.figure import Figure
 from pydrake.geometry import Meshcat
 from pydrake.systems.framework import Context, DiagramBuilder
-from pydrake.systems.primitives import TrajectorySource
-from pydrake.trajectories import PiecewisePolynomial
 
 from ..control.face_offset_servo import FaceOffsetServo, FaceOffsetServoParams
+from ..head_script import HeadScript, add_head_script
 from ..parts import BuiltDiagram, add_face_tracker, add_logs, finish
 from ..perception import FaceTrackerConfig, FramePosition
 from ..scenario import Scenario
 from ..station import add_station
 from ..validation import ScenarioError, check_choice, check_number
 
-__all__ = ["FaceTrackingScenario", "FaceTrackingTask", "HeadScript", "HeadWaypoint", "SCHEMA",
-           "build", "check"]
-
-
-@dataclasses.dataclass
-class HeadWaypoint:
-    t: float = 0.0
-    """Time of the waypoint, s (the head moves linearly between waypoints)."""
-    q: typing.List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
-    """Head slides (x, y, z) of the seat frame, m: +x moves the head toward the arm."""
-
-
-@dataclasses.dataclass
-class HeadScript:
-    """``script:`` the user's scripted head motion."""
-    model_instance: str = "seated_user"
-    """The articulated user (``seated_user_articulated.sdf``) whose head slides move."""
-    head_motion: typing.List[HeadWaypoint] = dataclasses.field(default_factory=list)
-    """Held after the last waypoint."""
+__all__ = ["FaceTrackingScenario", "FaceTrackingTask", "SCHEMA", "build", "check"]
 
 
 @dataclasses.dataclass
@@ -81,59 +61,7 @@ def check(scenario: FaceTrackingScenario, where: str) -> None:
     check_choice(where, "task.mouth_source", scenario.task.mouth_source,
                  ("tracked", "ground_truth"))
     check_number(where, "log_period", scenario.log_period, low=0.0, low_open=True)
-    waypoints = scenario.script.head_motion
-    if not waypoints:
-        raise ScenarioError(f"{where}: script.head_motion: expected at least one waypoint")
-    previous = -np.inf
-    for i, w in enumerate(waypoints):
-        key = f"script.head_motion[{i}]"
-        check_number(where, f"{key}.t", w.t, low=0.0)
-        if not w.t > previous:
-            raise ScenarioError(f"{where}: {key}.t: expected increasing times, "
-                                f"got {w.t} after {previous}")
-        previous = w.t
-        if len(w.q) != 3:
-            raise ScenarioError(f"{where}: {key}.q: expected 3 numbers, got {len(w.q)}")
-        for k, x in enumerate(w.q):
-            check_number(where, f"{key}.q[{k}]", x, low=-0.25, high=0.25)
-
-
-def head_trajectory(waypoints: list[HeadWaypoint], n_joints: int) -> PiecewisePolynomial:
-    """Piecewise-linear desired positions of the user's joints (head slides first, the arm's
-    joints held at 0)."""
-    times = [w.t for w in waypoints]
-    q = np.zeros((n_joints, len(waypoints)))
-    for k, w in enumerate(waypoints):
-        q[:3, k] = w.q
-    if len(times) == 1:
-        times, q = [times[0], times[0] + 1.0], np.repeat(q, 2, axis=1)
-    return PiecewisePolynomial.FirstOrderHold(times, q)
-
-
-def scripted_sudden_onset(waypoints: list[HeadWaypoint], toward_arm, threshold: float,
-                          R_WS=np.diag([-1.0, -1.0, 1.0])):
-    """Start time of the first scripted segment faster than ``threshold`` toward the arm
-    (``R_WS``: the seat's orientation in the world; the workcell's faces −x)."""
-    d = np.asarray(toward_arm, dtype=float)
-    d /= np.linalg.norm(d)
-    for a, b in zip(waypoints[:-1], waypoints[1:]):
-        velocity = R_WS @ (np.subtract(b.q, a.q) / (b.t - a.t))
-        if velocity @ d > threshold:
-            return a.t
-    return None
-
-
-def _check_user(station, name: str) -> None:
-    """The scripted user must be the articulated one (its PD set point is the station's
-    ``<name>.desired_state``)."""
-    plant, where = station.plant, station.scenario.source
-    if not plant.HasModelInstanceNamed(name):
-        raise ScenarioError(f"{where}: script.model_instance: no model instance named "
-                            f"{name!r} in the directives")
-    user = plant.GetModelInstanceByName(name)
-    if not plant.HasFrameNamed("mouth", user) or plant.num_actuated_dofs(user) < 3:
-        raise ScenarioError(f"{where}: script.model_instance: {name!r} must be the "
-                            f"articulated user (seated_user_articulated.sdf)")
+    scenario.script.check(where, "script")
 
 
 def _metrics(built: BuiltDiagram, R_WS: np.ndarray):
@@ -215,13 +143,9 @@ def build(scenario: FaceTrackingScenario, meshcat: Meshcat | None = None) -> Bui
     name = scenario.script.model_instance
     builder = DiagramBuilder()
     station = add_station(builder, scenario)
-    _check_user(station, name)
+    head = add_head_script(builder, station, scenario.script)
     plant = station.plant
     user = plant.GetModelInstanceByName(name)
-    head = builder.AddNamedSystem("head_motion", TrajectorySource(
-        head_trajectory(scenario.script.head_motion, plant.num_positions(user)),
-        output_derivative_order=1, zero_derivatives_beyond_limits=True))
-    builder.Connect(head.get_output_port(), station.input(f"{name}.desired_state"))
 
     face = add_face_tracker(builder, station, scenario.perception)
     true_mouth = builder.AddNamedSystem("true_mouth", FramePosition(
