@@ -80,15 +80,12 @@ hmi:
     vote_frames: 15
     min_votes: 10
 planner:
-  sequencer:
+  skills: fetch                         # the stages: planner/fetch.skills.yaml (or a path)
+  sequencer:                            # the geometry the stages' goals come from
     standoff: [0.88, 0.0]               # the bottle 0.73 m before the arm's base
     approach_heading: 0.0
     goal_freeze_distance: 0.10
     grasp_offset: [0.0, 0.0, 0.10]      # the bottle's centre
-    pregrasp_distance: 0.13             # the fingertips 3 cm short of the bottle
-    grasp_force: 2.0
-    grasp_wait: 0.8
-    settle_time: 0.3                    # inside Algorithm 3's thresholds before closing
   base_servo:
     gain: 1.5
     weights: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]

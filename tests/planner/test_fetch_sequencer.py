@@ -1,6 +1,8 @@
-"""FetchSequencer: the modes and their causes, the base goal from the object's pose, the hand
-goals (pre-grasp, grasp), gating of the commands, hostile input; all its memory is in the
-context (a second simulation of the same diagram records the same transitions)."""
+"""FetchSequencer: the stages of the ``fetch`` skill library and their causes, the base goal from
+the object's pose, the hand goals (pre-grasp, grasp), gating of the commands, a held-for exit,
+the failure stage, a stage added by editing the library file, the libraries it refuses,
+hostile input; all its memory is in the context (a second simulation of the same diagram
+records the same transitions)."""
 
 import numpy as np
 import pytest
@@ -10,16 +12,25 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from assistive_drake.hand import GraspState, HandMode
-from assistive_drake.planner import FetchMode, FetchParams, FetchSequencer, Transition
+from assistive_drake.planner import (FREE, FetchParams, FetchSequencer, Skill, SkillExit,
+                                     SkillWhen, Transition, load_library)
+from assistive_drake.planner.fetch_sequencer import WAIT
+from assistive_drake.planner.skills import library_path
+from assistive_drake.validation import ScenarioError
 
 X_BC = RigidTransform(RotationMatrix(np.array([[0, 0, 1], [-1, 0, 0], [0, -1, 0]])),
                       [-0.18, 0.0, 1.28])  # looking forward along the base's x
-PARAMS = FetchParams(standoff=[0.88, 0.0], grasp_offset=[0.0, 0.0, 0.1],
-                     pregrasp_distance=0.08, grasp_wait=0.5, settle_time=0.05, period=0.01)
+PARAMS = FetchParams(standoff=[0.88, 0.0], grasp_offset=[0.0, 0.0, 0.1], period=0.01)
+SHIPPED = ["base_servo", "arm_pregrasp", "arm_approach", "grasp", "done", "failed"]
 
 
 def vec(X):
     return np.r_[X.rotation().ToQuaternion().wxyz(), X.translation()]
+
+
+#: The base at its goal (1.32, 0, 0), done, the object seen 0.88 m ahead.
+AT_GOAL = dict(base_pose=[1.32, 0.0, 0.0], base_done=[1.0],
+               X_CO=vec(X_BC.inverse().multiply(RigidTransform([0.88, 0.0, 0.75]))))
 
 
 def inputs(**overrides):
@@ -36,8 +47,8 @@ def inputs(**overrides):
 class Run:
     """The sequencer alone, one period at a time, with the inputs of each period fixed."""
 
-    def __init__(self):
-        self.seq = FetchSequencer(X_BC, PARAMS)
+    def __init__(self, library=None):
+        self.seq = FetchSequencer(X_BC, PARAMS, library=library)
         self.simulator = Simulator(self.seq)
         self.context = self.simulator.get_mutable_context()
         self.t = 0.0
@@ -49,16 +60,32 @@ class Run:
             self.simulator.AdvanceTo(self.t + 1e-6)  # the update at self.t
             self.t += PARAMS.period
 
+    def until(self, mode, limit=200, **overrides):
+        """Steps until the mode changes from ``mode``; the number of steps."""
+        for n in range(1, limit + 1):
+            self.step(1, **overrides)
+            if self.mode != mode:
+                return n
+        raise AssertionError(f"still {mode} after {limit} steps")
+
     def out(self, name):
         return getattr(self.seq, f"get_output_port_{name}")().Eval(self.context).copy()
 
     @property
     def mode(self):
-        assert self.seq.mode(self.context) == FetchMode(int(self.out("mode")[0]))
+        assert self.seq.mode(self.context) == self.seq.mode_names[int(self.out("mode")[0])]
         return self.seq.mode(self.context)
 
     def causes(self):
-        return [t.cause.split(":")[0] for t in self.seq.transitions(self.context)]
+        return [t.cause for t in self.seq.transitions(self.context)]
+
+    def to_approach(self):
+        """Trigger, base servo at its goal, pre-grasp done: in ``arm_approach``."""
+        self.step(1, trigger=[1.0])
+        self.step(1, **AT_GOAL)  # the goal is set
+        self.until("base_servo", **AT_GOAL)
+        self.until("arm_pregrasp", **AT_GOAL, arm_done=[1.0])
+        assert self.mode == "arm_approach"
 
 
 def test_ports():
@@ -71,13 +98,23 @@ def test_ports():
         "mode"}
 
 
+def test_the_modes_come_from_the_shipped_library():
+    seq = FetchSequencer(X_BC, PARAMS)
+    assert seq.library.names == SHIPPED
+    assert seq.mode_names == [WAIT] + SHIPPED
+    grasp = seq.library.skills[3]  # written as the assisted library's grasp
+    assert (grasp.hand, grasp.grasp_force) == ("grasp", 2.0)
+    assert [(e.condition, e.after_s, e.next) for e in grasp.exits] == [
+        ("grasp_valid", 0.8, "done"), ("grasp_invalid", 0.8, "failed")]
+
+
 def test_the_whole_sequence():
     run = Run()
     run.step(5)
-    assert run.mode == FetchMode.WAIT_FOR_GESTURE
+    assert run.mode == WAIT
     np.testing.assert_array_equal(run.out("v_command"), [0.0, 0.0])  # gated
     run.step(1, trigger=[1.0])
-    assert run.mode == FetchMode.BASE_SERVO
+    assert run.mode == "base_servo"
     run.step(1)
     # Goal: the object at (2.2, 0) minus the standoff along heading 0.
     np.testing.assert_allclose(run.out("base_pose_desired"), [1.32, 0.0, 0.0], atol=1e-12)
@@ -85,71 +122,150 @@ def test_the_whole_sequence():
     np.testing.assert_array_equal(run.out("V_WT_commanded"), np.zeros(6))
     # Done far from the goal: not accepted (the goal still follows the estimate).
     run.step(1, base_done=[1.0])
-    assert run.mode == FetchMode.BASE_SERVO
-    # At the goal: the object is 0.88 m ahead in the base frame.
-    at_goal = dict(base_pose=[1.32, 0.0, 0.0], X_WO=vec(RigidTransform([2.2, 0, 0.75])),
-                   X_CO=vec(X_BC.inverse().multiply(RigidTransform([0.88, 0.0, 0.75]))))
-    run.step(1, **at_goal, base_done=[1.0])
-    assert run.mode == FetchMode.ARM_PREGRASP
+    assert run.mode == "base_servo"
+    run.step(1, **AT_GOAL)
+    assert run.mode == "arm_pregrasp"
     goal = run.out("X_WT_goal")
-    # Pre-grasp in the base frame: the bottle's centre (0.88, 0, 0.85), 8 cm back along +x;
-    # hand x up, z forward.
-    np.testing.assert_allclose(goal[4:], [0.80, 0.0, 0.85], atol=1e-12)
+    # Pre-grasp in the base frame: the bottle's centre (0.88, 0, 0.85), the library's 13 cm
+    # back along +x; hand x up, z forward.
+    np.testing.assert_allclose(goal[4:], [0.75, 0.0, 0.85], atol=1e-12)
     R = RotationMatrix(np.column_stack([[0, 0, 1], [0, -1, 0], [1, 0, 0]]))
     assert abs(goal[:4] @ R.ToQuaternion().wxyz()) == pytest.approx(1.0)
     np.testing.assert_array_equal(run.out("V_WT_commanded"), np.arange(6.0))
     np.testing.assert_array_equal(run.out("v_command"), [0.0, 0.0])
-    run.step(3, **at_goal, arm_done=[1.0])
-    assert run.mode == FetchMode.ARM_APPROACH
+    run.step(1, **AT_GOAL, arm_done=[1.0])  # the done flag of the last goal: not yet
+    assert run.mode == "arm_pregrasp"
+    run.step(2, **AT_GOAL, arm_done=[1.0])  # more than two periods
+    assert run.mode == "arm_approach"
     np.testing.assert_allclose(run.out("X_WT_goal")[4:], [0.88, 0.0, 0.85], atol=1e-12)
-    run.step(3, **at_goal, arm_done=[1.0])
-    assert run.mode == FetchMode.ARM_APPROACH  # settling inside the thresholds
+    run.step(3, **AT_GOAL, arm_done=[1.0])
+    assert run.mode == "arm_approach"  # settling inside the thresholds
     np.testing.assert_array_equal(run.out("V_WT_commanded"), np.arange(6.0))
-    run.step(5, **at_goal, arm_done=[1.0])
-    assert run.mode == FetchMode.GRASP
+    run.until("arm_approach", **AT_GOAL, arm_done=[1.0])
+    assert run.mode == "grasp"
     np.testing.assert_array_equal(run.out("hand_command"), [HandMode.GRASP, 2.0])
     np.testing.assert_array_equal(run.out("V_WT_commanded"), np.zeros(6))
-    run.step(60, **at_goal, grasp_state=[GraspState.VALID])
-    assert run.mode == FetchMode.DONE
+    steps = run.until("grasp", **AT_GOAL, grasp_state=[GraspState.VALID])
+    assert steps == 80  # after_s: 0.8
+    assert run.mode == "done" and run.seq.outcome(run.context) == "success"
     times = run.seq.times(run.context)
     assert times["trigger"] < times["base_done"] < times["arm_done"] < times["done"]
-    assert run.causes() == ["user", "sensor", "sensor", "sensor", "sensor"]
     transitions = run.seq.transitions(run.context)
-    assert [t.mode for t in transitions] == [
-        FetchMode.BASE_SERVO, FetchMode.ARM_PREGRASP, FetchMode.ARM_APPROACH, FetchMode.GRASP,
-        FetchMode.DONE]
+    assert [t.mode for t in transitions] == SHIPPED[:5]
+    assert run.causes() == [
+        "user: trigger", "sensor: base_done (Algorithm 2's thresholds)",
+        "sensor: arm_done (Algorithm 3's thresholds)",
+        "sensor: arm_done (Algorithm 3's thresholds) for 0.3 s", "sensor: grasp_valid (VALID)"]
     assert transitions[0].t == times["trigger"] and transitions[-1].t == times["done"]
-    assert transitions[-1].cause == "sensor: grasp state VALID"
+    assert transitions[1].t == times["base_done"] and transitions[3].t == times["arm_done"]
+    run.step(10, **AT_GOAL, grasp_state=[GraspState.NOT_ENCLOSED])  # final: stays
+    assert run.mode == "done" and len(run.seq.transitions(run.context)) == 5
 
 
-def test_the_hand_closes_after_settle_time_within_the_thresholds():
+def test_a_held_exit_starts_over_when_its_condition_drops():
     run = Run()
-    run.step(1, trigger=[1.0])
-    at_goal = dict(base_pose=[1.32, 0.0, 0.0], base_done=[1.0],
-                   X_CO=vec(X_BC.inverse().multiply(RigidTransform([0.88, 0.0, 0.75]))))
-    run.step(1, **at_goal)
-    run.step(4, **at_goal, arm_done=[1.0])
-    assert run.mode == FetchMode.ARM_APPROACH
-    run.step(4, **at_goal, arm_done=[1.0])
-    run.step(1, **at_goal, arm_done=[0.0])  # out of the thresholds again: starts over
-    assert run.mode == FetchMode.ARM_APPROACH
-    steps = 0
-    while run.mode == FetchMode.ARM_APPROACH:
-        run.step(1, **at_goal, arm_done=[1.0])
-        steps += 1
-    assert run.mode == FetchMode.GRASP
-    assert PARAMS.settle_time <= (steps - 1) * PARAMS.period + 1e-9 <= PARAMS.settle_time + 0.011
-    assert run.seq.transitions(run.context)[-1].cause.endswith("for 0.05 s")
+    run.to_approach()
+    run.step(25, **AT_GOAL, arm_done=[1.0])
+    assert run.mode == "arm_approach"
+    run.step(1, **AT_GOAL, arm_done=[0.0])  # out of the thresholds again: starts over
+    assert run.mode == "arm_approach"
+    steps = run.until("arm_approach", **AT_GOAL, arm_done=[1.0])
+    assert run.mode == "grasp"
+    assert (steps - 1) * PARAMS.period == pytest.approx(0.3)  # held_s from the first period
+    assert run.causes()[-1].endswith("for 0.3 s")
 
 
-def test_invalid_grasp_fails():
+def test_an_invalid_grasp_goes_to_the_failure_stage():
     run = Run()
+    run.to_approach()
+    run.until("arm_approach", **AT_GOAL, arm_done=[1.0])
+    run.until("grasp", **AT_GOAL, grasp_state=[GraspState.NOT_ENCLOSED])
+    assert run.mode == "failed" and run.seq.outcome(run.context) == "failure"
+    assert run.causes()[-1] == "sensor: grasp_invalid (NOT_ENCLOSED)"
+    assert run.seq.times(run.context)["done"] == run.seq.transitions(run.context)[-1].t
+
+
+def test_an_exit_to_free_waits_for_the_trigger_again():
+    library = load_library("fetch")
+    library.skills[3].exits[1].next = FREE  # an invalid grasp: start over
+    run = Run(library)
+    run.to_approach()
+    run.until("arm_approach", **AT_GOAL, arm_done=[1.0])
+    run.until("grasp", **AT_GOAL, grasp_state=[GraspState.NOT_ENCLOSED])
+    assert run.mode == WAIT
+    run.step(3, **AT_GOAL)
+    assert run.mode == WAIT
     run.step(1, trigger=[1.0])
-    at_goal = dict(base_pose=[1.32, 0.0, 0.0], base_done=[1.0], arm_done=[1.0],
-                   X_CO=vec(X_BC.inverse().multiply(RigidTransform([0.88, 0.0, 0.75]))))
-    run.step(80, **at_goal, grasp_state=[GraspState.NOT_ENCLOSED])
-    assert run.mode == FetchMode.FAILED
-    assert run.seq.transitions(run.context)[-1].cause == "sensor: grasp state NOT_ENCLOSED"
+    assert run.mode == "base_servo"
+
+
+LIFT = """\
+- name: lift
+  description: lift the grasped bottle 10 cm
+  servo: arm
+  lift_m: 0.10
+  exits:
+  - {condition: arm_done, next: done}
+  - {condition: timeout, after_s: 5.0, next: failed}
+"""
+
+
+def test_a_stage_added_in_the_library_file_runs_without_code_changes(tmp_path):
+    text = library_path("fetch").read_text()
+    text = text.replace("{condition: grasp_valid, after_s: 0.8, next: done}",
+                        "{condition: grasp_valid, after_s: 0.8, next: lift}")
+    path = tmp_path / "fetch_lift.skills.yaml"
+    path.write_text(text + LIFT)
+    run = Run(load_library(str(path)))
+    assert run.seq.mode_names[-1] == "lift"
+    run.to_approach()
+    run.until("arm_approach", **AT_GOAL, arm_done=[1.0])
+    grasp_goal = run.out("X_WT_goal")
+    run.until("grasp", **AT_GOAL, grasp_state=[GraspState.VALID])
+    assert run.mode == "lift"
+    np.testing.assert_allclose(run.out("X_WT_goal")[4:], grasp_goal[4:] + [0, 0, 0.10],
+                               atol=1e-12)
+    np.testing.assert_array_equal(run.out("hand_command"), [HandMode.GRASP, 2.0])  # kept
+    np.testing.assert_array_equal(run.out("V_WT_commanded"), np.arange(6.0))
+    run.until("lift", **AT_GOAL, arm_done=[1.0])
+    assert run.mode == "done" and run.seq.outcome(run.context) == "success"
+    assert [t.mode for t in run.seq.transitions(run.context)][-2:] == ["lift", "done"]
+    times = run.seq.times(run.context)  # arm_done: the hand closed, not the lift's end
+    assert times["arm_done"] == run.seq.transitions(run.context)[3].t
+
+
+def _refused(change):
+    library = load_library("fetch")
+    change(library.skills)
+    with pytest.raises(ScenarioError) as info:
+        FetchSequencer(X_BC, PARAMS, library=library)
+    message = str(info.value)
+    assert "\n" not in message
+    return message
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda s: setattr(s[0], "velocity", [0.1, 0.0, 0.0]),
+     "skills[0] (base_servo).velocity: not supported by FetchSequencer (got [0.1, 0.0, 0.0])"),
+    (lambda s: setattr(s[3], "orientation", "tilt"),
+     "skills[3] (grasp).orientation: not supported by FetchSequencer (got 'tilt')"),
+    (lambda s: setattr(s[3], "payload", "set"),
+     "skills[3] (grasp).payload: not supported by FetchSequencer (got 'set')"),
+    (lambda s: setattr(s[0], "when", SkillWhen(near="object")),
+     "skills[0] (base_servo).when.near: not supported by FetchSequencer (got 'object')"),
+    (lambda s: s[3].exits.insert(0, SkillExit("contact", "failed")),
+     "skills[3] (grasp).exits[0].condition: not supported by FetchSequencer (got 'contact')"),
+    (lambda s: s[1].exits.append(SkillExit("trigger", "arm_approach")),
+     "skills[1] (arm_pregrasp).exits[1].condition: not supported by FetchSequencer "
+     "(got 'trigger')"),
+    (lambda s: s.append(Skill(name=WAIT, exits=[SkillExit("timeout", "done")])),
+     f"skills[6] ({WAIT}).name: expected a name other than the waiting mode's"),
+    # The library's own checks.
+    (lambda s: setattr(s[3], "exits", [SkillExit("arm_done", "done")]),
+     "skills[3] (grasp).exits[0].condition: arm_done needs servo: arm"),
+])
+def test_it_refuses_what_it_cannot_run(change, message):
+    assert _refused(change) == f"FetchSequencer: {message}"
 
 
 def test_hostile_vision_does_not_move_the_goal():
@@ -166,10 +282,29 @@ def test_hostile_vision_does_not_move_the_goal():
         assert np.all(np.isfinite(run.out(name)))
 
 
+def test_an_arm_stage_without_an_object_estimate_keeps_the_arm_still():
+    library = load_library("fetch")
+    library.skills[0].when = None
+    library.skills[1].when = SkillWhen()  # the arm first: nothing seen yet
+    run = Run(library)
+    run.step(1, trigger=[1.0], vvs_valid=[0.0])
+    assert run.mode == "arm_pregrasp"
+    run.step(5, vvs_valid=[0.0], arm_done=[1.0])
+    assert run.mode == "arm_pregrasp"
+    np.testing.assert_array_equal(run.out("V_WT_commanded"), np.zeros(6))
+    run.step(1, **AT_GOAL, arm_done=[1.0])  # the first estimate sets the goal
+    np.testing.assert_allclose(run.out("X_WT_goal")[4:], [0.75, 0.0, 0.85], atol=1e-12)
+    np.testing.assert_array_equal(run.out("V_WT_commanded"), np.arange(6.0))
+    run.step(1, **AT_GOAL, arm_done=[1.0])  # the done flag of the old goal: not yet
+    assert run.mode == "arm_pregrasp"
+    run.step(2, **AT_GOAL, arm_done=[1.0])  # two periods after the goal
+    assert run.mode == "arm_approach"
+
+
 def test_initial_state_and_abstract_mode():
     seq = FetchSequencer(X_BC, PARAMS)
     context = seq.CreateDefaultContext()
-    assert seq.mode(context) == FetchMode.WAIT_FOR_GESTURE
+    assert seq.mode(context) == WAIT and seq.outcome(context) == "none"
     assert seq.transitions(context) == ()
     assert context.num_abstract_states() == 2
     assert all(v is None for v in seq.times(context).values())
@@ -179,12 +314,10 @@ def test_initial_state_and_abstract_mode():
 
 def _scripted_diagram():
     """The sequencer fed constants: the trigger up, the object seen at the goal, both servos
-    done, a valid grasp — it runs through every mode to DONE."""
+    done, a valid grasp — it runs through every stage to done."""
     builder = DiagramBuilder()
     seq = builder.AddNamedSystem("fetch_sequencer", FetchSequencer(X_BC, PARAMS))
-    values = inputs(trigger=[1.0], base_pose=[1.32, 0.0, 0.0], base_done=[1.0],
-                    arm_done=[1.0], grasp_state=[GraspState.VALID],
-                    X_CO=vec(X_BC.inverse().multiply(RigidTransform([0.88, 0.0, 0.75]))))
+    values = inputs(trigger=[1.0], **AT_GOAL, arm_done=[1.0], grasp_state=[GraspState.VALID])
     for name, value in values.items():
         source = builder.AddNamedSystem(name, ConstantVectorSource(np.asarray(value, float)))
         builder.Connect(source.get_output_port(),
@@ -200,7 +333,7 @@ def test_simulating_the_same_diagram_twice_gives_identical_transitions():
         simulator.AdvanceTo(1.5)
         context = seq.GetMyContextFromRoot(simulator.get_context())
         records.append(seq.transitions(context))
-        assert seq.mode(context) == FetchMode.DONE
+        assert seq.mode(context) == "done"
     assert len(records[0]) == 5
     assert records[0] == records[1]
     assert all(isinstance(t, Transition) for t in records[0])
@@ -210,9 +343,8 @@ def test_a_cloned_context_keeps_its_own_record():
     run = Run()
     run.step(2, trigger=[1.0])
     clone = run.context.Clone()
-    run.step(1, base_pose=[1.32, 0.0, 0.0], base_done=[1.0],
-             X_CO=vec(X_BC.inverse().multiply(RigidTransform([0.88, 0.0, 0.75]))))
-    assert run.mode == FetchMode.ARM_PREGRASP
+    run.step(1, **AT_GOAL)
+    assert run.mode == "arm_pregrasp"
     assert len(run.seq.transitions(run.context)) == 2
     assert len(run.seq.transitions(clone)) == 1
-    assert run.seq.mode(clone) == FetchMode.BASE_SERVO
+    assert run.seq.mode(clone) == "base_servo"

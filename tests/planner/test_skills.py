@@ -1,6 +1,8 @@
 """The skill library as data: the shipped libraries load, and every mistake in a library gives a
 one-line ScenarioError (unknown exit target, repeated names, a bad condition, no skill a trigger
-could start, an unknown YAML key, an unknown library name)."""
+could start, a servo exit without its servo, a final skill with exits, an unknown YAML key, an
+unknown library name); a runner refuses what it cannot run (the assistive planner: servos, held
+exits, final skills)."""
 
 import copy
 
@@ -36,6 +38,14 @@ def test_the_shipped_libraries_load():
     assert assisted.names == ["grasp", "open_failed", "lift", "drink_tilt", "drink",
                               "drink_untilt", "back_off", "release", "open", "retract"]
     assert load_library("manual").names == ["close", "hold", "open"]
+    fetch = load_library("fetch")
+    assert fetch.names == ["base_servo", "arm_pregrasp", "arm_approach", "grasp", "done",
+                           "failed"]
+    assert fetch.edges() == [
+        ("free", "base_servo", "trigger"), ("base_servo", "arm_pregrasp", "base_done"),
+        ("arm_pregrasp", "arm_approach", "arm_done"), ("arm_approach", "grasp", "arm_done"),
+        ("grasp", "done", "grasp_valid"), ("grasp", "failed", "grasp_invalid")]
+    assert [s.outcome for s in fetch.skills[-2:]] == ["success", "failure"]
     # The same file by its path.
     assert load_library(str(library_path("assisted"))).names == assisted.names
     edges = assisted.edges()
@@ -45,7 +55,7 @@ def test_the_shipped_libraries_load():
     assert ("grasp", "lift", "grasp_valid") in edges
     assert ("retract", FREE, "position") in edges
     # Every exit of every shipped skill is a known kind, to a known skill or free.
-    for library in (assisted, load_library("manual")):
+    for library in (assisted, load_library("manual"), fetch):
         for skill in library.skills:
             for e in skill.exits:
                 assert e.condition in EXIT_KINDS
@@ -119,6 +129,17 @@ def test_no_skill_a_trigger_could_start():
     (lambda s: setattr(s, "when", SkillWhen(near="table")), r"\.when\.near: expected one of"),
     (lambda s: setattr(s, "when", SkillWhen(radius=0.0)), r"\.when\.radius: expected"),
     (lambda s: setattr(s.exits[1], "after_s", float("nan")), r"\.exits\[1\]\.after_s"),
+    (lambda s: setattr(s.exits[1], "held_s", -1.0), r"\.exits\[1\]\.held_s: expected"),
+    (lambda s: setattr(s, "servo", "wheels"), r"\.servo: expected one of none, base, arm"),
+    (lambda s: setattr(s, "standoff_m", 0.1), r"\(carry\)\.standoff_m: only for servo: arm"),
+    (lambda s: (setattr(s, "servo", "arm"), setattr(s, "lift_m", 0.9)), r"\.lift_m: expected"),
+    (lambda s: setattr(s.exits[0], "condition", "base_done"),
+     r"\.exits\[0\]\.condition: base_done needs servo: base"),
+    (lambda s: (setattr(s, "servo", "base"), setattr(s.exits[0], "condition", "arm_done")),
+     r"\.exits\[0\]\.condition: arm_done needs servo: arm"),
+    (lambda s: setattr(s, "outcome", "maybe"), r"\.outcome: expected one of none, success"),
+    (lambda s: setattr(s, "outcome", "success"),
+     r"\(carry\)\.exits: a skill with an outcome is final: no exits"),
 ])
 def test_other_mistakes_in_a_skill(change, match):
     library = small_library()
@@ -126,9 +147,37 @@ def test_other_mistakes_in_a_skill(change, match):
     raises(match, library.check, "lib.yaml")
 
 
+def test_a_final_skill_needs_no_exit():
+    library = small_library()
+    library.skills.append(Skill(name="end", outcome="failure"))
+    library.skills[0].exits[1].next = "end"
+    library.check("lib.yaml")
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda lib: lib.skills.__setitem__(1, Skill(name="carry", servo="arm", exits=[
+        SkillExit("arm_done", FREE)])), "skills[1] (carry).servo: not supported by "
+                                        "AssistivePlanner (got 'arm')"),
+    (lambda lib: setattr(lib.skills[1].exits[1], "held_s", 0.3),
+     "skills[1] (carry).exits[1].held_s: not supported by AssistivePlanner (got 0.3)"),
+    (lambda lib: (lib.skills.append(Skill(name="end", outcome="success")),
+                  setattr(lib.skills[0].exits[0], "next", "end")),
+     "skills[2] (end).outcome: not supported by AssistivePlanner (got 'success')"),
+])
+def test_the_assistive_planner_refuses_what_it_cannot_run(change, message):
+    library = small_library()
+    change(library)
+    assert raises("not supported", AssistivePlanner, library) == f"AssistivePlanner: {message}"
+
+
+def test_the_assistive_planner_refuses_the_fetch_library():
+    raises(r"^AssistivePlanner: skills\[0\] \(base_servo\)\.servo: not supported by "
+           r"AssistivePlanner \(got 'base'\)$", AssistivePlanner, load_library("fetch"))
+
+
 def test_an_unknown_library_lists_the_shipped_ones():
     message = raises("no skill library 'nonexistent'", load_library, "nonexistent")
-    assert "shipped: assisted, manual" in message
+    assert "shipped: assisted, fetch, manual" in message
     message = raises("no skill library", load_library, "/nowhere/x.skills.yaml",
                      where="scenario.yaml")
     assert message.startswith("scenario.yaml: planner.skills: ")

@@ -1,6 +1,7 @@
 """The fetch scenario: the raised hand triggers, the base stops within Algorithm 2's thresholds
-of its goal, the hand reaches the grasp within Algorithm 3's, the grasp is valid; the
-station's drivers and the parts around it; the layout's checks."""
+of its goal, the hand reaches the grasp within Algorithm 3's, the grasp is valid (the stages of
+the ``fetch`` skill library); the station's drivers and the parts around it; the layout's
+checks."""
 
 import dataclasses
 
@@ -8,7 +9,6 @@ import pytest
 
 from assistive_drake import build_diagram, load_scenario, simulate
 from assistive_drake.hand import GraspState
-from assistive_drake.planner import FetchMode
 from assistive_drake.scenarios.fetch import GestureWaypoint, check
 from assistive_drake.validation import ScenarioError
 
@@ -32,7 +32,7 @@ def test_fetch_completes(run):
     built, result = run
     m = result.metrics
     print(f"\nfetch: {m}")
-    assert m["success"] and m["final_mode"] == "DONE"
+    assert m["success"] and m["final_mode"] == "done"
     assert m["grasp_state"] == GraspState.VALID
     assert m["trigger_time_s"] < 1.0
     # The true errors add perception's (and the base's PD lag) to the servos' stopping
@@ -46,8 +46,7 @@ def test_fetch_completes(run):
     seq = built.part("fetch_sequencer")
     modes = [t.mode for t in seq.transitions(seq.GetMyContextFromRoot(
         result.simulator.get_context()))]
-    assert modes == [FetchMode.BASE_SERVO, FetchMode.ARM_PREGRASP, FetchMode.ARM_APPROACH,
-                     FetchMode.GRASP, FetchMode.DONE]
+    assert modes == ["base_servo", "arm_pregrasp", "arm_approach", "grasp", "done"]
 
 
 @pytest.mark.slow
@@ -82,6 +81,14 @@ def test_checks():
     with pytest.raises(ScenarioError, match="drivers.base.diff_drive: the fetch needs it"):
         check(dataclasses.replace(s, drivers=dataclasses.replace(s.drivers, base=None)),
               "fetch.yaml")
+    planner = dataclasses.replace(s.planner, skills="fech")
+    with pytest.raises(ScenarioError, match=r"^fetch\.yaml: planner\.skills: no skill library "
+                                            r"'fech' \(shipped: assisted, fetch, manual"):
+        check(dataclasses.replace(s, planner=planner), "fetch.yaml")
+    planner = dataclasses.replace(s.planner, skills="assisted")  # the drinking task's
+    with pytest.raises(ScenarioError, match=r"^FetchSequencer: skills\[0\] \(grasp\)\.when"
+                                            r"\.holding: not supported by FetchSequencer"):
+        check(dataclasses.replace(s, planner=planner), "fetch.yaml")
     with pytest.raises(ScenarioError, match="perception.fiducial_model"):
         build_diagram(dataclasses.replace(s, perception=dataclasses.replace(
             s.perception, fiducial_model="marker")))

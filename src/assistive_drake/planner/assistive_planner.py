@@ -152,6 +152,8 @@ class AssistivePlanner(LeafSystem):
         self._params = params = params if params is not None else PlannerParams()
         params.check()
         library.check("AssistivePlanner", "skills")
+        # Servos (and their exits), held exits and final skills are the fetch sequencer's.
+        library.refuse("AssistivePlanner", fields=("servo", "outcome", "exits.held_s"))
         check_number("AssistivePlanner", "object_mass", object_mass, low=0.0, high=10.0)
         self._library = library
         self._skills: list[Skill] = list(library.skills)

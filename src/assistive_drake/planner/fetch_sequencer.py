@@ -1,9 +1,9 @@
-"""The fetch task's sequencer: gesture → base visual servo → arm visual servo → grasp."""
+"""The fetch task's sequencer: the stages of a skill library (the shipped ``fetch``: gesture →
+base visual servo → arm visual servo → grasp) around the fetch's geometry."""
 
 # No `from __future__ import annotations`: yaml_load_typed reads FetchParams' real types.
 
 import dataclasses
-import enum
 import logging
 import math
 import typing
@@ -17,33 +17,31 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from ..hand.friction_cone_grasp_check import GraspState
 from ..hand.hand_driver import HandMode
 from ..validation import ScenarioError, check_number
+from .skills import FREE, Skill, SkillLibrary, load_library
 
-__all__ = ["FetchMode", "FetchParams", "FetchSequencer", "Transition"]
+__all__ = ["FetchParams", "FetchSequencer", "Transition", "WAIT"]
 
 _log = logging.getLogger(__name__)
+
+
+WAIT = "WAIT_FOR_GESTURE"
+"""Mode 0: waiting for the trigger (the user's gesture); an exit to ``free`` returns to it."""
 
 
 class Transition(typing.NamedTuple):
     """One mode change of the sequencer: when, into which mode, and who caused it."""
     t: float
-    mode: "FetchMode"
+    mode: str
+    """The mode entered: a skill's name (or :data:`WAIT`)."""
     cause: str
-    """``user: ...`` (the gesture) or ``sensor: ...`` (a servo's thresholds, the grasp check)."""
-
-
-class FetchMode(enum.IntEnum):
-    WAIT_FOR_GESTURE = 0
-    BASE_SERVO = 1
-    ARM_PREGRASP = 2
-    ARM_APPROACH = 3
-    GRASP = 4
-    DONE = 5
-    FAILED = 6
+    """``user: trigger`` (the gesture) or ``sensor: <exit> …`` (a servo's thresholds, the
+    grasp check, a timeout)."""
 
 
 @dataclasses.dataclass
 class FetchParams:
-    """Parameters of :class:`FetchSequencer`."""
+    """Parameters of :class:`FetchSequencer`: the fetch's geometry (the stages, the hand's
+    command and the waits are the skill library's)."""
     standoff: typing.List[float] = dataclasses.field(default_factory=lambda: [0.88, 0.0])
     """Where the object should end up in the base frame (x forward, y left), m: inside the
     arm's workspace."""
@@ -54,15 +52,6 @@ class FetchParams:
     grasp_offset: typing.List[float] = dataclasses.field(
         default_factory=lambda: [0.0, 0.0, 0.10])
     """Grasp TCP position in the object frame, m (the bottle's centre: 10 cm up its axis)."""
-    pregrasp_distance: float = 0.08
-    """The pre-grasp pose is this far back along the approach axis (TCP z), m."""
-    grasp_force: float = 2.0
-    """Fingertip force of the grasp command, N."""
-    grasp_wait: float = 0.8
-    """From the grasp command to reading the grasp state, s."""
-    settle_time: float = 0.3
-    """The hand closes once the arm servo has been done (within Algorithm 3's thresholds of
-    the grasp pose) for this long, s: it keeps converging meanwhile."""
     period: float = 0.01
     """Update period, s (the planner rate)."""
 
@@ -76,10 +65,8 @@ class FetchParams:
                 check_number(where, f"{key}.{name}[{i}]", x, low=-2.0, high=2.0)
         check_number(where, f"{key}.approach_heading", self.approach_heading, low=-math.pi,
                      high=math.pi)
-        for name in ("goal_freeze_distance", "pregrasp_distance", "grasp_force",
-                     "grasp_wait", "period"):
+        for name in ("goal_freeze_distance", "period"):
             check_number(where, f"{key}.{name}", getattr(self, name), low=0.0, low_open=True)
-        check_number(where, f"{key}.settle_time", self.settle_time, low=0.0, high=10.0)
 
 
 def _pose(x) -> RigidTransform:
@@ -96,7 +83,8 @@ def planar(x, y, theta) -> RigidTransform:
 
 
 class FetchSequencer(LeafSystem):
-    """Sequences the fetch: wait for the gesture, servo the base, servo the arm, grasp.
+    """Runs the fetch's stages from a skill library: wait for the gesture, servo the base, servo
+    the arm, grasp (the shipped ``fetch`` library; its file says which stages, in which order).
 
     .. pydrake_system::
 
@@ -120,39 +108,51 @@ class FetchSequencer(LeafSystem):
         - hand_command
         - mode
 
-    Modes (:class:`FetchMode`, every ``period``; each transition is recorded with its time
-    and cause):
+    Modes: 0 :data:`WAIT` (the library's ``free``), 1 + i the library's skill i; ``mode`` is
+    the index, :meth:`mode` the name. Every ``period`` (each transition is recorded with its
+    time and cause):
 
-    * WAIT_FOR_GESTURE → BASE_SERVO when the gesture ``trigger`` rises (the user).
-    * BASE_SERVO: each valid VVS frame gives the object in the world,
+    * Waiting, the ``trigger`` (the user's gesture) starts the first skill with a ``when``.
+    * ``servo: base``: each valid VVS frame gives the object in the world,
       X_WO = X_WB X_BC X_CO (VVS composes it with the base pose of the frame), and the goal
       m* = (p_O − Rz(θ*) standoff, θ*) — until the base is within ``goal_freeze_distance``
-      of it. The base servo's (v, ω) passes through. → ARM_PREGRASP when it is done (a
-      sensor: Algorithm 2's thresholds).
-    * ARM_PREGRASP: the hand goal in the base frame (the control kernel's world: the arm is
-      mounted on the base, which started at the origin) X_BT* = X_BC X_CO X_OT, X_OT the
-      grasp (TCP at ``grasp_offset``, x up, z along the base's heading) moved back
-      ``pregrasp_distance`` along its z; the arm servo's velocity passes through. → ARM_APPROACH
-      when it is done (Algorithm 3's thresholds), with the grasp pose itself as the goal.
-    * ARM_APPROACH → GRASP when it has been done for ``settle_time`` (the servo keeps
-      converging inside the thresholds meanwhile): ``hand_command`` =
-      [HandMode.GRASP, ``grasp_force``].
-    * GRASP → DONE if ``grasp_state`` is GraspState.VALID ``grasp_wait`` later, else FAILED.
+      of it. The base servo's (v, ω) passes through. Exit ``base_done``: the servo is done
+      (Algorithm 2's thresholds) near the goal.
+    * ``servo: arm``: at the skill's start, the hand goal in the base frame (the control
+      kernel's world: the arm is mounted on the base, which started at the origin)
+      X_BT* = X_BC X_CO X_OT, X_OT the grasp (TCP at ``grasp_offset``, x up, z along the
+      base's heading) moved back ``standoff_m`` along its z and up ``lift_m``; the arm
+      servo's velocity passes through (no estimate yet: the goal waits for the first, the
+      arm stays). Exit ``arm_done``: the servo is done (Algorithm 3's thresholds) and has
+      seen the goal (two periods).
+    * A skill's hand command ([HandMode, ``grasp_force``] or open) applies at its start. Its
+      exits (the servos', ``grasp_valid`` / ``grasp_invalid``, ``timeout``) are checked in
+      order, each once the skill has run ``after_s`` and its condition has held ``held_s``;
+      the first that holds starts its ``next`` (``free``: waiting). A skill with an
+      ``outcome`` ends the fetch.
 
-    Outside their modes the base and arm commands are zero. ``mode`` is the mode's index.
+    Outside servo skills the base and arm commands are zero. A library with what the
+    sequencer cannot run (a velocity, distance, orientation or payload, a ``when``
+    condition, a trigger, contact, position or sudden-motion exit) is refused with a
+    one-line ScenarioError.
 
     Everything the sequencer remembers is in the context (DESIGN §3): the mode and the tuple
     of :class:`Transition` records are abstract state, the goals, the hand command, the last
-    object pose and the times numeric (discrete) state; one unrestricted periodic event
-    updates both. Simulating the same diagram twice gives the same transitions
-    (:meth:`transitions`, :meth:`times`).
+    object pose, the held-for timers and the times numeric (discrete) state; one
+    unrestricted periodic event updates both. Simulating the same diagram twice gives the
+    same transitions (:meth:`transitions`, :meth:`times`).
     """
 
     def __init__(self, X_BC: RigidTransform, params: FetchParams | None = None,
-                 p_OM=(0.0, 0.0, 0.0)):
+                 p_OM=(0.0, 0.0, 0.0), library: SkillLibrary | None = None):
         super().__init__()
         self._params = params = params or FetchParams()
         params.check("FetchSequencer", "params")
+        self._library = library = library if library is not None else load_library("fetch")
+        self.check_library(library)
+        self._skills: list[Skill] = list(library.skills)
+        self._names = [WAIT] + library.names
+        self._first = 1 + next(i for i, s in enumerate(self._skills) if s.when is not None)
         self._X_BC = X_BC
         self._p_OM = np.asarray(p_OM, dtype=float)
         self._inputs = {}
@@ -161,18 +161,19 @@ class FetchSequencer(LeafSystem):
                            ("base_v_command", 2), ("base_done", 1), ("arm_V_WT_commanded", 6),
                            ("arm_done", 1), ("grasp_state", 1)):
             self._inputs[name] = self.DeclareVectorInputPort(name=name, size=size)
-        # Numeric state: [base goal (3), goal set, X_WT goal (7), hand command (2), t_mode,
-        #                 t_trigger, t_base_done, t_arm_done, t_done, last X_BO (7), X_BO set,
-        #                 t_inside (since when the arm servo is done; −1: not done)]
+        # Numeric state: [base goal (3), goal set, X_WT goal (7), t_goal (when X_WT goal was
+        #                 set; −1: not), hand command (2), t_mode, t_trigger, t_base_done,
+        #                 t_arm_done, t_done, last X_BO (7), X_BO set, held since (one per
+        #                 exit of a skill; −1: not held)]
+        n = max(len(s.exits) for s in self._skills)
         identity = [1.0, 0, 0, 0, 0, 0, 0]
         self._index = self.DeclareDiscreteState(
-            vector=np.r_[0.0, 0.0, 0.0, 0.0, identity, float(HandMode.OPEN), 0.0, 0.0,
-                         -1, -1, -1, -1, -1, identity, 0.0, -1])
-        self._S = dict(goal=slice(0, 3), goal_set=3, arm_goal=slice(4, 11),
-                       hand=slice(11, 13), t_mode=13, t_trigger=14, t_base=15, t_arm=16,
-                       t_done=17, obj=slice(18, 25), obj_set=25, t_inside=26)
-        self._mode_index = self.DeclareAbstractState(
-            model_value=Value[object](FetchMode.WAIT_FOR_GESTURE))
+            vector=np.r_[0.0, 0.0, 0.0, 0.0, identity, -1.0, float(HandMode.OPEN), 0.0, 0.0,
+                         -1, -1, -1, -1, identity, 0.0, -np.ones(n)])
+        self._S = dict(goal=slice(0, 3), goal_set=3, arm_goal=slice(4, 11), t_goal=11,
+                       hand=slice(12, 14), t_mode=14, t_trigger=15, t_base=16, t_arm=17,
+                       t_done=18, obj=slice(19, 26), obj_set=26, held=slice(27, 27 + n))
+        self._mode_index = self.DeclareAbstractState(model_value=Value[object](0))
         self._transitions_index = self.DeclareAbstractState(model_value=Value[object](()))
         mode_ticket = self.abstract_state_ticket(self._mode_index)
         S = self._S
@@ -187,11 +188,27 @@ class FetchSequencer(LeafSystem):
             prerequisites_of_calc={mode_ticket, self._inputs["base_v_command"].ticket()})
         self._outputs["V_WT_commanded"] = self.DeclareVectorOutputPort(
             name="V_WT_commanded", size=6, calc=self._calc_V,
-            prerequisites_of_calc={mode_ticket, self._inputs["arm_V_WT_commanded"].ticket()})
+            prerequisites_of_calc={mode_ticket, self.xd_ticket(),
+                                   self._inputs["arm_V_WT_commanded"].ticket()})
         self._outputs["mode"] = self.DeclareVectorOutputPort(
             name="mode", size=1, calc=self._calc_mode, prerequisites_of_calc={mode_ticket})
         self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=params.period, offset_sec=0.0,
                                                     update=self._update)
+
+    @staticmethod
+    def check_library(library: SkillLibrary) -> None:
+        """One-line ScenarioError if ``library`` is not a valid library the sequencer can run:
+        it has no TCP, contact or face input, no place to be near, and its trigger (the
+        gesture) latches — a trigger exit would fire at once."""
+        library.check("FetchSequencer", "skills")
+        library.refuse("FetchSequencer",
+                       fields=("velocity", "distance", "orientation", "payload",
+                               "release_block", "when.holding", "when.hand_closed",
+                               "when.near"),
+                       conditions=("trigger", "contact", "position", "sudden_motion"))
+        if WAIT in library.names:
+            raise ScenarioError(f"FetchSequencer: skills[{library.index(WAIT)}] ({WAIT}).name: "
+                                f"expected a name other than the waiting mode's")
 
     # Accessors: get_input_port_<name>() / get_output_port_<name>() for every port.
     def get_input_port_trigger(self):
@@ -242,17 +259,32 @@ class FetchSequencer(LeafSystem):
     def get_output_port_mode(self):
         return self._outputs["mode"]
 
-    def mode(self, context) -> FetchMode:
-        """The mode in ``context`` (this system's context)."""
-        return context.get_abstract_state(self._mode_index).get_value()
+    @property
+    def library(self) -> SkillLibrary:
+        return self._library
+
+    @property
+    def mode_names(self) -> list[str]:
+        """Mode index → name: :data:`WAIT`, then the library's skills."""
+        return list(self._names)
+
+    def mode(self, context) -> str:
+        """The name of the mode in ``context`` (this system's context)."""
+        return self._names[self._mode(context)]
+
+    def outcome(self, context) -> str:
+        """``success`` or ``failure`` once the fetch has ended in a final skill, else
+        ``none``."""
+        skill = self._skill(context)
+        return skill.outcome if skill is not None else "none"
 
     def transitions(self, context) -> tuple[Transition, ...]:
         """Every transition so far, oldest first, from the state in ``context``."""
         return context.get_abstract_state(self._transitions_index).get_value()
 
     def times(self, context) -> dict:
-        """When the trigger came, the base and the arm were done and the task ended (s; None
-        if not reached), from the state in ``context``."""
+        """When the trigger came, the base servo ended done, the hand closed (the arm was
+        done) and the fetch ended (s; None if not reached), from the state in ``context``."""
         state = context.get_discrete_state(self._index).value()
         return {name: (float(state[self._S[key]]) if state[self._S[key]] >= 0 else None)
                 for name, key in (("trigger", "t_trigger"), ("base_done", "t_base"),
@@ -279,18 +311,37 @@ class FetchSequencer(LeafSystem):
         at = RigidTransform(RotationMatrix.MakeZRotation(self._params.approach_heading), p_WO)
         return at.multiply(self.grasp_pose_in_object())
 
+    def upright_position(self, X_AO: RigidTransform) -> np.ndarray:
+        """The object's origin from its estimated pose, taking it upright on the table: the
+        marker's position p_AM = X_AO p_OM (what VVS measures best) minus p_OM turned only by
+        the estimate's yaw. (A small error of the estimated tilt, times the marker's lever
+        arm above the object, would move the origin by centimetres.)"""
+        R = X_AO.rotation().matrix()
+        yaw = math.atan2(R[1, 0], R[0, 0])
+        return X_AO.multiply(self._p_OM) - RotationMatrix.MakeZRotation(yaw).multiply(
+            self._p_OM)
+
+    # Outputs --------------------------------------------------------------------------------
+    def _mode(self, context) -> int:
+        return context.get_abstract_state(self._mode_index).get_value()
+
+    def _skill(self, context) -> Skill | None:
+        mode = self._mode(context)
+        return self._skills[mode - 1] if mode > 0 else None
+
     def _make_calc(self, part):
         def calc(context, output: BasicVector):
             output.SetFromVector(context.get_discrete_state(self._index).value()[part])
         return calc
 
     def _calc_mode(self, context, output: BasicVector):
-        output.SetFromVector([float(self.mode(context))])
+        output.SetFromVector([float(self._mode(context))])
 
     def _calc_v(self, context, output: BasicVector):
-        # (The servo's command is only evaluated when it passes: outside its mode it is not
+        # (The servo's command is only evaluated when it passes: outside its skill it is not
         # needed, and the kernel samples this output every millisecond.)
-        if self.mode(context) == FetchMode.BASE_SERVO:
+        skill = self._skill(context)
+        if skill is not None and skill.servo == "base":
             v = self._inputs["base_v_command"].Eval(context)
             if np.all(np.isfinite(v)):
                 output.SetFromVector(v)
@@ -298,13 +349,16 @@ class FetchSequencer(LeafSystem):
         output.SetFromVector(np.zeros(2))
 
     def _calc_V(self, context, output: BasicVector):
-        if self.mode(context) in (FetchMode.ARM_PREGRASP, FetchMode.ARM_APPROACH):
+        skill = self._skill(context)
+        if (skill is not None and skill.servo == "arm"
+                and context.get_discrete_state(self._index).value()[self._S["t_goal"]] >= 0):
             V = self._inputs["arm_V_WT_commanded"].Eval(context)
             if np.all(np.isfinite(V)):
                 output.SetFromVector(V)
                 return
         output.SetFromVector(np.zeros(6))
 
+    # Updates --------------------------------------------------------------------------------
     def _object_in_base(self, context, state) -> RigidTransform | None:
         """This frame's X_BO if VVS is valid (and remembered in ``state``), else None."""
         x = self._inputs["X_CO"].Eval(context)
@@ -319,91 +373,129 @@ class FetchSequencer(LeafSystem):
     def _last_object(self, state) -> RigidTransform | None:
         return _pose(state[self._S["obj"]]) if state[self._S["obj_set"]] > 0.5 else None
 
-    def upright_position(self, X_AO: RigidTransform) -> np.ndarray:
-        """The object's origin from its estimated pose, taking it upright on the table: the
-        marker's position p_AM = X_AO p_OM (what VVS measures best) minus p_OM turned only by
-        the estimate's yaw. (A small error of the estimated tilt, times the marker's lever
-        arm above the object, would move the origin by centimetres.)"""
-        R = X_AO.rotation().matrix()
-        yaw = math.atan2(R[1, 0], R[0, 0])
-        return X_AO.multiply(self._p_OM) - RotationMatrix.MakeZRotation(yaw).multiply(
-            self._p_OM)
-
-    def _arm_goal(self, X_BO: RigidTransform, back: float) -> np.ndarray:
+    def _arm_goal(self, X_BO: RigidTransform, back: float, up: float) -> np.ndarray:
         """The hand goal in the base frame: the grasp at the (upright) object, its approach
         axis along the base's heading (the base has docked facing the object; the bottle is
-        round, so its yaw does not matter), ``back`` m behind along that axis."""
+        round, so its yaw does not matter), ``back`` m behind along that axis, ``up`` m
+        above."""
         X_BT = RigidTransform(self.upright_position(X_BO)).multiply(
             self.grasp_pose_in_object())
         approach = X_BT.rotation().matrix()[:, 2]
-        return _vector(RigidTransform(X_BT.rotation(), X_BT.translation() - back * approach))
+        return _vector(RigidTransform(X_BT.rotation(), X_BT.translation() - back * approach
+                                      + [0.0, 0.0, up]))
 
-    def _next(self, context, state) -> tuple[FetchMode, str] | None:
-        """The numeric state's update in place (``state``: a copy), and the transition it
-        calls for (None if the mode stays)."""
+    def _set_arm_goal(self, skill: Skill, context, state, t) -> None:
+        """The arm servo's goal for ``skill`` from the object's latest estimate (none seen
+        yet: not set, the arm stays)."""
+        self._object_in_base(context, state)
+        X_BO = self._last_object(state)
+        if X_BO is not None:
+            state[self._S["arm_goal"]] = self._arm_goal(X_BO, skill.standoff_m, skill.lift_m)
+            state[self._S["t_goal"]] = t
+
+    def _servo(self, skill: Skill, context, state, t) -> dict:
+        """A period of a servo skill in ``state``; its done flag by exit kind."""
         p, S = self._params, self._S
-        t = context.get_time()
-        mode = self.mode(context)
-        inputs = {name: port.Eval(context) for name, port in self._inputs.items()}
-        if mode == FetchMode.WAIT_FOR_GESTURE:
-            if inputs["trigger"][0] >= 0.5:
-                state[S["t_trigger"]] = t
-                return FetchMode.BASE_SERVO, "user: hand raised"
-        elif mode == FetchMode.BASE_SERVO:
-            pose = inputs["base_pose"]
+        if skill.servo == "base":
+            pose = self._inputs["base_pose"].Eval(context)
             X_BO = self._object_in_base(context, state)
             near = (state[S["goal_set"]] > 0.5
                     and np.linalg.norm(pose[:2] - state[S["goal"]][:2]) < p.goal_freeze_distance)
-            x_WO = inputs["X_WO"]
+            x_WO = self._inputs["X_WO"].Eval(context)
             if X_BO is not None and np.all(np.isfinite(x_WO)) and not near:
                 state[S["goal"]] = self.base_goal(self.upright_position(_pose(x_WO)))
                 state[S["goal_set"]] = 1.0
-            if state[S["goal_set"]] > 0.5 and inputs["base_done"][0] >= 0.5 and near:
-                state[S["t_base"]] = t
-                state[S["arm_goal"]] = self._arm_goal(self._last_object(state),
-                                                      p.pregrasp_distance)
-                return FetchMode.ARM_PREGRASP, "sensor: base within Algorithm 2's thresholds"
-        elif mode == FetchMode.ARM_PREGRASP:
-            if inputs["arm_done"][0] >= 0.5 and t - state[S["t_mode"]] > 2 * p.period:
-                self._object_in_base(context, state)
-                state[S["arm_goal"]] = self._arm_goal(self._last_object(state), 0.0)
-                return (FetchMode.ARM_APPROACH,
-                        "sensor: pre-grasp within Algorithm 3's thresholds")
-        elif mode == FetchMode.ARM_APPROACH:
-            if not (inputs["arm_done"][0] >= 0.5 and t - state[S["t_mode"]] > 2 * p.period):
-                state[S["t_inside"]] = -1.0
-                return None
-            if state[S["t_inside"]] < 0:
-                state[S["t_inside"]] = t
-            if t - state[S["t_inside"]] >= p.settle_time - 1e-9:
-                state[S["t_arm"]] = t
-                state[S["hand"]] = [float(HandMode.GRASP), p.grasp_force]
-                return (FetchMode.GRASP, f"sensor: grasp pose within Algorithm 3's thresholds "
-                                         f"for {p.settle_time:g} s")
-        elif mode == FetchMode.GRASP:
-            if t - state[S["t_mode"]] >= p.grasp_wait:
-                grasp = int(round(inputs["grasp_state"][0]))
-                state[S["t_done"]] = t
-                done = FetchMode.DONE if grasp == GraspState.VALID else FetchMode.FAILED
-                return done, f"sensor: grasp state {_grasp_name(grasp)}"
+            return {"base_done": near and self._inputs["base_done"].Eval(context)[0] >= 0.5}
+        if skill.servo == "arm":
+            if state[S["t_goal"]] < 0:
+                self._set_arm_goal(skill, context, state, t)
+            # (The servo's done flag answers the goal of two periods ago.)
+            seen = state[S["t_goal"]] >= 0 and t - state[S["t_goal"]] > 2 * p.period
+            return {"arm_done": seen and self._inputs["arm_done"].Eval(context)[0] >= 0.5}
+        return {}
+
+    def _condition(self, kind: str, context, flags: dict, elapsed: float) -> tuple[bool, str]:
+        """Whether the exit condition ``kind`` holds now, and the cause's detail."""
+        if kind == "timeout":
+            return True, f"after {elapsed:.2f} s"
+        if kind in ("grasp_valid", "grasp_invalid"):
+            g = self._inputs["grasp_state"].Eval(context)[0]
+            valid = bool(np.isfinite(g)) and int(round(g)) == GraspState.VALID
+            return valid == (kind == "grasp_valid"), f"({_grasp_name(g)})"
+        algorithm = {"base_done": 2, "arm_done": 3}[kind]
+        return flags.get(kind, False), f"(Algorithm {algorithm}'s thresholds)"
+
+    def _exit(self, skill: Skill, context, state, t, flags) -> tuple[int, str] | None:
+        """(next mode, cause) of the first exit of ``skill`` that holds, else None; updates
+        the held-for timers (since when each exit's condition holds) in ``state``."""
+        S = self._S
+        elapsed = t - state[S["t_mode"]]
+        held = state[S["held"]]  # a view: written into state
+        for k, e in enumerate(skill.exits):
+            holds, detail = False, ""
+            if elapsed >= e.after_s - 1e-9:
+                holds, detail = self._condition(e.condition, context, flags, elapsed)
+            if e.held_s > 0:
+                if not holds:
+                    held[k] = -1.0
+                    continue
+                if held[k] < 0:
+                    held[k] = t
+                if t - held[k] < e.held_s - 1e-9:
+                    continue
+                detail = f"{detail} for {e.held_s:g} s"
+            if holds:
+                if e.condition == "base_done":
+                    state[S["t_base"]] = t
+                mode = 0 if e.next == FREE else 1 + self._library.index(e.next)
+                return mode, skill.cause(e, detail)
         return None
 
+    def _start(self, mode: int, context, state, t) -> None:
+        """Enters ``mode`` in ``state``: the skill's hand command, its arm goal."""
+        S = self._S
+        if self._mode(context) == 0:
+            state[S["t_trigger"]] = t
+        state[S["t_mode"]] = t
+        state[S["held"]] = -1.0
+        if mode == 0:
+            return
+        skill = self._skills[mode - 1]
+        if skill.hand == "grasp":
+            state[S["hand"]] = [float(HandMode.GRASP), skill.grasp_force]
+            state[S["t_arm"]] = t  # the arm is done: the hand closes
+        elif skill.hand == "open":
+            state[S["hand"]] = [float(HandMode.OPEN), 0.0]
+        if skill.servo == "arm":
+            state[S["t_goal"]] = -1.0
+            self._set_arm_goal(skill, context, state, t)
+        if skill.outcome != "none":
+            state[S["t_done"]] = t
+
     def _update(self, context, next_state):
+        t = context.get_time()
         state = context.get_discrete_state(self._index).value().copy()
-        change = self._next(context, state)
+        skill = self._skill(context)
+        change = None
+        if skill is None:  # waiting
+            if self._inputs["trigger"].Eval(context)[0] >= 0.5:
+                change = self._first, "user: trigger"
+        elif skill.outcome == "none":
+            flags = self._servo(skill, context, state, t)
+            change = self._exit(skill, context, state, t, flags)
         if change is not None:
             mode, cause = change
-            t = context.get_time()
-            state[self._S["t_mode"]] = t
+            self._start(mode, context, state, t)
+            name = self._names[mode]
             next_state.get_mutable_abstract_state(self._mode_index).set_value(mode)
             next_state.get_mutable_abstract_state(self._transitions_index).set_value(
-                self.transitions(context) + (Transition(t, mode, cause),))
-            _log.info("fetch: %.3f s → %s (%s)", t, mode.name, cause)
+                self.transitions(context) + (Transition(t, name, cause),))
+            _log.info("fetch: %.3f s → %s (%s)", t, name, cause)
         next_state.get_mutable_discrete_state(self._index).SetFromVector(state)
 
 
-def _grasp_name(value: int) -> str:
+def _grasp_name(value) -> str:
     try:
-        return GraspState(value).name
-    except ValueError:
+        return GraspState(int(round(value))).name
+    except (ValueError, OverflowError):
         return str(value)

@@ -1,9 +1,12 @@
-"""The assistive planner's skill library: skills as data (DESIGN §5.4, paper Figs. 6, 7).
+"""Skill libraries: skills as data (DESIGN §5.4, paper Figs. 6, 7).
 
-A skill is a small motion generator (a TCP velocity, an orientation goal, a hand command),
-the situation in which a user trigger starts it (``when``), and its exits, each a condition
-and the next skill (``free``: back to free velocity control). Adding a skill is adding an
-entry to a library file (``planner/*.skills.yaml``); the planner's code does not change.
+A skill is a small motion generator (a TCP velocity, an orientation goal, a visual servo, a
+hand command), the situation in which a user trigger starts it (``when``), and its exits, each
+a condition and the next skill (``free``: back to free velocity control, or to waiting). Adding
+a skill is adding an entry to a library file (``planner/*.skills.yaml``); the runner's code
+does not change. Two runners read libraries: the assistive planner (``assisted``, ``manual``)
+and the fetch's sequencer (``fetch``: servos, final skills); each refuses, with
+:meth:`SkillLibrary.refuse`, what it cannot run.
 """
 
 # No `from __future__ import annotations`: yaml_load_typed reads the real field types.
@@ -14,8 +17,8 @@ from pathlib import Path
 
 from ..validation import ScenarioError, check_choice, check_number
 
-__all__ = ["EXIT_KINDS", "FREE", "Skill", "SkillExit", "SkillLibrary", "SkillWhen",
-           "library_path", "load_library"]
+__all__ = ["EXIT_KINDS", "FREE", "SERVO_EXITS", "Skill", "SkillExit", "SkillLibrary",
+           "SkillWhen", "library_path", "load_library"]
 
 FREE = "free"
 """The target of an exit that returns to free velocity control (MOVE or MOVE_WITH_OBJECT)."""
@@ -29,7 +32,11 @@ EXIT_KINDS = {
     "position": "sensor",           # the motion reached its distance and orientation goal
     "timeout": "sensor",            # the skill has run after_s
     "sudden_motion": "sensor",      # the face tracker saw the head move toward the arm
+    "base_done": "sensor",          # the base servo is within Algorithm 2's thresholds
+    "arm_done": "sensor",           # the arm servo is within Algorithm 3's thresholds
 }
+#: The exits of a servo skill: the servo's done flag.
+SERVO_EXITS = {"base_done": "base", "arm_done": "arm"}
 
 _TARGETS = ("", "object", "mouth", "place")
 
@@ -56,6 +63,8 @@ class SkillExit:
     """The skill to start, or ``free``."""
     after_s: float = 0.0
     """The condition is checked only once the skill has run this long, s."""
+    held_s: float = 0.0
+    """The condition must have held this long without a break, s (0: at once)."""
 
 
 @dataclasses.dataclass
@@ -91,6 +100,15 @@ class Skill:
     """While the skill runs, the kernel forgets the direction a past contact blocked
     (``arm.release_block``): the contact is resolved, e.g. the bottle the hand pushed while
     aligning is held by a valid grasp now. A contact during the skill still stops the arm."""
+    servo: str = "none"
+    """``base`` or ``arm``: the motion is a visual servo to a goal its runner computes (the
+    fetch: the base goal from the object's pose, the hand goal at the grasp); ``none``."""
+    standoff_m: float = 0.0
+    """``servo: arm``: the hand goal this far back along the approach from the grasp, m."""
+    lift_m: float = 0.0
+    """``servo: arm``: the hand goal this far above the grasp, m."""
+    outcome: str = "none"
+    """``success`` or ``failure``: the sequence ends in this skill (it has no exits)."""
     exits: typing.List[SkillExit] = dataclasses.field(default_factory=list)
     """Checked in order every planner period; the first that holds is taken."""
 
@@ -119,11 +137,25 @@ class Skill:
             check_choice(where, f"{key}.when.near", self.when.near, _TARGETS)
             check_number(where, f"{key}.when.radius", self.when.radius, low=0.0,
                          low_open=True, high=1.0)
-        if not self.exits:
+        check_choice(where, f"{key}.servo", self.servo, ("none", "base", "arm"))
+        for name in ("standoff_m", "lift_m"):
+            check_number(where, f"{key}.{name}", getattr(self, name), low=0.0, high=0.5)
+            if getattr(self, name) and self.servo != "arm":
+                raise ScenarioError(f"{where}: {key}.{name}: only for servo: arm")
+        check_choice(where, f"{key}.outcome", self.outcome, ("none", "success", "failure"))
+        if self.outcome != "none" and self.exits:
+            raise ScenarioError(f"{where}: {key}.exits: a skill with an outcome is final: "
+                                f"no exits")
+        if self.outcome == "none" and not self.exits:
             raise ScenarioError(f"{where}: {key}.exits: a skill needs at least one exit")
         for i, e in enumerate(self.exits):
             check_choice(where, f"{key}.exits[{i}].condition", e.condition, tuple(EXIT_KINDS))
             check_number(where, f"{key}.exits[{i}].after_s", e.after_s, low=0.0, high=600.0)
+            check_number(where, f"{key}.exits[{i}].held_s", e.held_s, low=0.0, high=600.0)
+            servo = SERVO_EXITS.get(e.condition)
+            if servo is not None and self.servo != servo:
+                raise ScenarioError(f"{where}: {key}.exits[{i}].condition: {e.condition} "
+                                    f"needs servo: {servo}")
             if e.next != FREE and e.next not in names:
                 raise ScenarioError(f"{where}: {key}.exits[{i}].next: no skill named "
                                     f"{e.next!r} (skills: {', '.join(sorted(names))}, {FREE})")
@@ -153,6 +185,27 @@ class SkillLibrary:
             raise ScenarioError(f"{where}: {key}: no skill has a 'when': no trigger could "
                                 f"start anything")
 
+    def refuse(self, runner: str, fields=(), conditions=(), key: str = "skills") -> None:
+        """One-line ScenarioError naming the first skill and field that ``runner`` cannot
+        run: one of ``fields`` set away from its default (``when.near``, ``exits.held_s``:
+        of the skill's ``when``, of each exit) or an exit on one of ``conditions``."""
+        for i, skill in enumerate(self.skills):
+            at = f"{runner}: {key}[{i}] ({skill.name})"
+            for name in fields:
+                part, _, attr = name.rpartition(".")
+                owners = {"": [("", skill)],
+                          "when": [("when.", skill.when)] if skill.when else [],
+                          "exits": [(f"exits[{j}].", e) for j, e in enumerate(skill.exits)]}
+                for prefix, owner in owners[part]:
+                    value = getattr(owner, attr)
+                    if value != _default(type(owner), attr):
+                        raise ScenarioError(f"{at}.{prefix}{attr}: not supported by {runner} "
+                                            f"(got {value!r})")
+            for j, e in enumerate(skill.exits):
+                if e.condition in conditions:
+                    raise ScenarioError(f"{at}.exits[{j}].condition: not supported by "
+                                        f"{runner} (got {e.condition!r})")
+
     def index(self, name: str) -> int:
         for i, s in enumerate(self.skills):
             if s.name == name:
@@ -176,8 +229,13 @@ class SkillLibrary:
         return edges
 
 
+def _default(cls, name: str):
+    field = {f.name: f for f in dataclasses.fields(cls)}[name]
+    return field.default if field.default is not dataclasses.MISSING else field.default_factory()
+
+
 def library_path(name: str) -> Path:
-    """A library shipped with the package (``assisted``, ``manual``) or a path to a
+    """A library shipped with the package (``assisted``, ``fetch``, ``manual``) or a path to a
     ``*.skills.yaml`` file."""
     path = Path(name)
     if path.suffix in (".yaml", ".yml"):

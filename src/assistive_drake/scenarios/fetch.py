@@ -18,6 +18,8 @@ The control kernel's world is the base's frame: the arm's controller plant is mo
 the arm is at t = 0 (the base at the origin), and the base only moves in the plane, so gravity
 is the same; the arm servo therefore works in base coordinates (the hand goal comes from the
 camera on the same base). The arm holds its pose relative to the base while the base drives.
+The sequencer's stages are a skill library (``planner.skills``, default the shipped
+``fetch``); the goals they servo to come from ``planner.sequencer``'s geometry.
 """
 
 import dataclasses
@@ -38,7 +40,7 @@ from ..parts import BuiltDiagram, add_logs, finish
 from ..perception import (ArmServoParams, ArmVisualServo, BaseServoParams, BaseVisualServo,
                           FramePosition, PoseEstimatorParams, SimulatedPoseEstimator,
                           VirtualVisualServoPose, VvsParams)
-from ..planner import FetchMode, FetchParams, FetchSequencer
+from ..planner import FetchParams, FetchSequencer, load_library
 from ..scenario import Scenario
 from ..station import add_station
 from ..validation import ScenarioError, check_number
@@ -75,7 +77,11 @@ class FetchHmi:
 
 @dataclasses.dataclass
 class FetchPlanner:
-    """``planner:`` the sequencer and the two visual servo laws it switches between."""
+    """``planner:`` the sequencer, its stages and the two visual servo laws it switches
+    between."""
+    skills: str = "fetch"
+    """The sequencer's stages: a shipped skill library (``fetch``) or a ``.skills.yaml``
+    path."""
     sequencer: FetchParams = dataclasses.field(default_factory=FetchParams)
     base_servo: BaseServoParams = dataclasses.field(default_factory=BaseServoParams)
     arm_servo: ArmServoParams = dataclasses.field(default_factory=ArmServoParams)
@@ -113,6 +119,7 @@ def check(scenario: FetchScenario, where: str) -> None:
                 "planner.sequencer", "planner.base_servo", "planner.arm_servo"):
         section, name = key.split(".")
         getattr(getattr(scenario, section), name).check(where, key)
+    FetchSequencer.check_library(load_library(scenario.planner.skills, where))
     check_number(where, "log_period", scenario.log_period, low=0.0, low_open=True)
     times = [w.t for w in scenario.script.user_motion]
     if not times or any(b <= a for a, b in zip(times, times[1:])):
@@ -163,8 +170,8 @@ def _metrics(built: BuiltDiagram):
     def metrics(initial: Context, final: Context) -> dict:
         log = built.logs.read(final)
         context = seq.GetMyContextFromRoot(final)
-        times, mode = seq.times(context), seq.mode(context)
-        out = {"final_mode": mode.name, "success": mode == FetchMode.DONE,
+        times = seq.times(context)
+        out = {"final_mode": seq.mode(context), "success": seq.outcome(context) == "success",
                "trigger_time_s": times["trigger"]}
         if times["base_done"] is not None:
             t = times["base_done"]
@@ -192,8 +199,7 @@ def _metrics(built: BuiltDiagram):
         out["grasp_state"] = int(round(log.at(final.get_time())["grasp_state"][0]))
         vvs = built.part("vvs_logs").read(final).trace("vvs_valid")[0]
         out["vvs_valid_fraction"] = float(np.mean(vvs)) if vvs.size else 0.0
-        out["transitions"] = [f"{t:.2f} s {m.name} ({c})" for t, m, c in
-                              seq.transitions(context)]
+        out["transitions"] = [f"{t:.2f} s {m} ({c})" for t, m, c in seq.transitions(context)]
         return out
 
     return metrics
@@ -201,17 +207,20 @@ def _metrics(built: BuiltDiagram):
 
 def _figure(built: BuiltDiagram):
     from ..analysis.perception_plots import plot_fetch
+    seq = built.part("fetch_sequencer")
+    # Waiting or driving the base: no hand goal yet.
+    no_hand_goal = [0] + [1 + i for i, s in enumerate(seq.library.skills) if s.servo == "base"]
 
     def figure(context: Context) -> Figure:
         log = built.logs.read(context)
         base, error, mode = log.trace("base"), log.trace("arm_error"), log.trace("mode")[0]
         yaw = np.arctan2(2 * (base[0] * base[3] + base[1] * base[2]),
                          1 - 2 * (base[2] ** 2 + base[3] ** 2))
-        error[:, mode < FetchMode.ARM_PREGRASP] = np.nan  # no hand goal yet
+        error[:, np.isin(mode, no_hand_goal)] = np.nan
         goal, _ = true_goals(built, log.trace("bottle")[:, -1])
         return plot_fetch(log.times, np.vstack([base[4:6], yaw]), goal,
                           np.linalg.norm(error[:3], axis=0), np.linalg.norm(error[3:], axis=0),
-                          mode, [m.name.lower() for m in FetchMode])
+                          mode, [name.lower() for name in seq.mode_names])
     return figure
 
 
@@ -258,7 +267,8 @@ def build(scenario: FetchScenario, meshcat: Meshcat | None = None) -> BuiltDiagr
                                         BaseVisualServo(planner.base_servo))
     arm_servo = builder.AddNamedSystem("arm_visual_servo", ArmVisualServo(planner.arm_servo))
     sequencer = builder.AddNamedSystem("fetch_sequencer", FetchSequencer(
-        camera.X_PC, planner.sequencer, p_OM=X_OM.translation()))
+        camera.X_PC, planner.sequencer, p_OM=X_OM.translation(),
+        library=load_library(planner.skills, where)))
     for name, port in dict(  # the sequencer's inputs
             trigger=gesture.get_output_port_trigger(), X_CO=vvs.get_output_port_X_CO(),
             X_WO=vvs.get_output_port_X_WO(), vvs_valid=vvs.get_output_port_valid(),
