@@ -65,6 +65,7 @@ bottle:
 hmi:
   participant:
     decoder: decoders/decoder_2d.npz      # assistive-drake calibrate --dims 2 --out diagrams/decoders/
+    retry_after_s: 3.0                    # stuck (a contact stops the hand): back off, try again
 planner:
   assistance: true                        # false: the trigger only toggles the hand
   params:

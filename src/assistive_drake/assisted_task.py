@@ -160,6 +160,8 @@ def apply_arguments(scenario: AssistedTaskScenario, args) -> AssistedTaskScenari
         intent = (hmi.participant.participant.intent
                   if hmi.participant is not None and hmi.participant.participant is not None
                   else IdealHmi().intent)
+        if hmi.participant is not None and hmi.participant.retry_after_s is not None:
+            intent = dataclasses.replace(intent, retry_after_s=hmi.participant.retry_after_s)
         hmi = HmiConfig(ideal=IdealHmi(intent=intent, dims=dims))
     elif hmi.ideal is not None and hmi.ideal.dims != dims:
         hmi = HmiConfig(ideal=dataclasses.replace(hmi.ideal, dims=dims))

@@ -27,6 +27,9 @@ class ParticipantHmi:
     """Use the Kalman filter's steady-state gain (DARE) instead of the full filter."""
     participant: typing.Optional[SimulatedParticipantParams] = None
     """The participant; default: the one the decoder was calibrated on."""
+    retry_after_s: typing.Optional[float] = None
+    """Sets the participant's ``intent.retry_after_s`` (a stuck hand: back off and try
+    again after this long; 0: never); None: the participant's own."""
 
 
 @dataclasses.dataclass
@@ -68,6 +71,9 @@ class HmiConfig:
 
     def check(self, where: str, key: str = "hmi") -> None:
         kind = self.kind(where, key)
+        if kind == "participant" and self.participant.retry_after_s is not None:
+            check_number(where, f"{key}.participant.retry_after_s",
+                         self.participant.retry_after_s, low=0.0, high=60.0)
         if kind == "participant" and not self.participant.decoder:
             raise ScenarioError(f"{where}: {key}.participant.decoder: expected the path of a "
                                 f"decoder file (assistive-drake calibrate --out FILE)")

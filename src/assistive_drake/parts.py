@@ -206,6 +206,9 @@ def add_hmi(builder: DiagramBuilder, config, *, where: str = "",
         if session is not None:
             params = dataclasses.replace(params, population=dataclasses.replace(
                 params.population, session=int(session)))
+        if c.retry_after_s is not None:
+            params = dataclasses.replace(params, intent=dataclasses.replace(
+                params.intent, retry_after_s=float(c.retry_after_s)))
         participant = builder.AddNamedSystem("participant", SimulatedParticipant(params))
         decoder = builder.AddNamedSystem(
             "kalman_decoder", KalmanVelocityDecoder(decoder_file.decoder, c.steady_state))

@@ -77,12 +77,17 @@ def attach(built: BuiltDiagram, *, place) -> None:
         payload = log.trace("payload")[0]
         tcp = log.trace("X_WT")[4:7]
         held = payload > 0.5 * max(float(payload.max()), 1e-9)
-        dropped, gap = False, 0.0
-        for i in np.flatnonzero(held)[::5]:
+        gap, lowest = 0.0, np.inf
+        for i in range(0, t.size, 5):
             plant.SetPositionsAndVelocities(scratch, X[:, i])
-            gap = max(gap, float(np.linalg.norm(center.CalcPoseInWorld(scratch).translation()
-                                                - tcp[:, i])))
-        dropped = gap > 0.05
+            p_WO = center.CalcPoseInWorld(scratch).translation()
+            lowest = min(lowest, float(p_WO[2]))
+            if held[i]:
+                gap = max(gap, float(np.linalg.norm(p_WO - tcp[:, i])))
+        start_z = center.CalcPoseInWorld(plant.GetMyContextFromRoot(initial)).translation()[2]
+        # Dropped: it left the hand while held, or it fell below where it stood (let go
+        # in the air off the table: without assistance the trigger opens the hand anywhere).
+        dropped = bool(gap > 0.05 or lowest < start_z - 0.05)
         plant.SetPositionsAndVelocities(scratch, X[:, -1])
         X_WO = center.CalcPoseInWorld(scratch)
         tilt = math.degrees(math.acos(np.clip(X_WO.rotation().matrix()[2, 2], -1.0, 1.0)))

@@ -155,8 +155,54 @@ def test_closed_loop_with_a_perfect_interface_reaches_the_goal_and_triggers():
     assert log.FindLog(sim.get_context()).data().max() == 1.0
 
 
+RETRY = ParticipantParams(smoothing_s=0.0, visual_delay_s=0.0, reaction_time_s=0.0,
+                          retry_after_s=1.0, retry_back_s=0.4)
+
+
+def test_a_stuck_hand_backs_off_then_tries_again():
+    """The TCP does not move (a contact stopped the arm) 10 cm from the goal: after
+    retry_after_s the intention points away from the goal for retry_back_s, then back."""
+    intent = ParticipantIntent(RETRY)
+    goal = np.array([0.1, 0.0, 0.0])
+    ctx = fixed(intent, np.zeros(3), goal, 1.0)
+    intent.ExecuteInitializationEvents(ctx)
+    toward = []
+    for _ in range(int(round(3.0 / RETRY.bin_s))):
+        step(intent, ctx)
+        toward.append(float(intent.get_output_port_velocity_intended().Eval(ctx) @ goal))
+    toward = np.sign(np.round(toward, 12))
+    n_stuck, n_back = RETRY.bins(RETRY.retry_after_s), RETRY.bins(RETRY.retry_back_s)
+    # Approach while stuck, back off n_back bins, approach again, back off again, ...
+    assert (toward[:n_stuck - 1] > 0).all()
+    assert (toward[n_stuck - 1:n_stuck - 1 + n_back] < 0).all()
+    assert toward[n_stuck - 1 + n_back] > 0
+    assert intent.retries(ctx) == 2          # 3 s: stuck 1 s, back 0.4 s, stuck 1 s, back
+    assert intent.get_output_port_trigger_intended().Eval(ctx)[0] == 0.0
+
+
+def test_no_retry_at_the_goal_while_moving_or_when_off():
+    for p_WT, goal, params in (
+            (np.zeros(3), [0.02, 0.0, 0.0], RETRY),        # inside the trigger radius
+            (np.zeros(3), [0.1, 0.0, 0.0], ParticipantParams(smoothing_s=0.0))):  # off
+        intent = ParticipantIntent(params)
+        ctx = fixed(intent, p_WT, goal, 1.0)
+        intent.ExecuteInitializationEvents(ctx)
+        step(intent, ctx, 150)
+        assert intent.retries(ctx) == 0
+    # A hand that keeps moving (1 cm per bin, slower than it intends) never backs off.
+    intent = ParticipantIntent(RETRY)
+    ctx = fixed(intent, np.zeros(3), [1.0, 0.0, 0.0], 1.0)
+    intent.ExecuteInitializationEvents(ctx)
+    for k in range(150):
+        intent.get_input_port_p_WT().FixValue(ctx, [0.006 * k, 0.0, 0.0])
+        step(intent, ctx)
+    assert intent.retries(ctx) == 0
+
+
 @pytest.mark.parametrize("field,value", [("visual_delay_s", -0.1), ("speed_mps", 0.0),
-                                         ("smoothing_s", float("inf")), ("bin_s", -1.0)])
+                                         ("smoothing_s", float("inf")), ("bin_s", -1.0),
+                                         ("retry_after_s", -1.0), ("retry_progress_m", 0.0),
+                                         ("retry_back_s", float("nan"))])
 def test_bad_params(field, value):
     p = ParticipantParams()
     setattr(p, field, value)

@@ -33,6 +33,14 @@ class ParticipantParams:
     """One intended trigger (an imagined firm grasp) lasts this long…"""
     trigger_rest_s: float = 1.0
     """…then the participant rests this long and tries again while the cue stays on."""
+    retry_after_s: float = 0.0
+    """A stuck hand: if the seen TCP has moved less than ``retry_progress_m`` for this long
+    while the goal is outside the trigger radius (the arm stopped by a contact, the hand
+    pushing the bottle), the participant backs off for ``retry_back_s`` and tries again, as
+    a person would. 0: never (calibration sessions)."""
+    retry_progress_m: float = 0.005
+    retry_back_s: float = 1.0
+    """How long the participant backs off (straight away from the goal, at ``speed_mps``)."""
     bin_s: float = 0.02
     """Update period (the bin width of the population)."""
 
@@ -46,6 +54,10 @@ class ParticipantParams:
             check_number(where, f"{p}{name}", getattr(self, name), low=0.0, low_open=True)
         check_number(where, f"{p}trigger_rest_s", self.trigger_rest_s, low=0.0)
         check_number(where, f"{p}smoothing_s", self.smoothing_s, low=0.0, high=10.0)
+        check_number(where, f"{p}retry_after_s", self.retry_after_s, low=0.0, high=60.0)
+        check_number(where, f"{p}retry_progress_m", self.retry_progress_m, low=0.0,
+                     low_open=True, high=0.1)
+        check_number(where, f"{p}retry_back_s", self.retry_back_s, low=0.0, high=10.0)
 
     def bins(self, seconds: float) -> int:
         return int(round(seconds / self.bin_s))
@@ -77,6 +89,12 @@ class ParticipantIntent(LeafSystem):
         trigger_intended = cue(k − n_r) ∧ ‖e‖ < r_trigger ∧ (in the first hold_s of every
                            hold_s + rest_s since the cue and position first held)
 
+    With ``retry_after_s`` > 0 the participant also notices a stuck hand: when the seen TCP
+    has moved less than ``retry_progress_m`` for ``retry_after_s`` while ‖e‖ ≥ r_trigger, it
+    backs off (v_cmd = −speed · e/‖e‖, no trigger) for ``retry_back_s``, then approaches
+    again (:meth:`persist`). Moving away from a contact is what releases the control
+    kernel's blocked direction.
+
     (DESIGN.md §5.3: the participant intends a velocity toward its sub-goal from the TCP pose
     it sees, and intends a trigger where the next skill should start; the DLR participant
     imagined a firm grasp, Vogel et al. 2015 §5.1.) Both outputs are state: they are the
@@ -102,6 +120,11 @@ class ParticipantIntent(LeafSystem):
         self._seen_state = self.DeclareDiscreteState(num_state_variables=3 * (self._nv + 1))
         self._goal_state = self.DeclareDiscreteState(num_state_variables=4 * (self._nr + 1))
         self._timer_state = self.DeclareDiscreteState(vector=np.array([-1.0]))
+        self._retry_bins = params.bins(params.retry_after_s)
+        self._back_bins = params.bins(params.retry_back_s)
+        # [anchor (3): where the seen TCP last moved from, bins without progress, bins of
+        #  backing off left, retries so far]
+        self._retry_state = self.DeclareDiscreteState(vector=np.zeros(6))
         self.DeclareInitializationDiscreteUpdateEvent(update=self._initialize)
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=params.bin_s, offset_sec=0.0, update=self._update)
@@ -146,8 +169,34 @@ class ParticipantIntent(LeafSystem):
         scale = p.gain_per_s if dist * p.gain_per_s <= p.speed_mps else p.speed_mps / dist
         return v_last + self._beta * (e * scale - v_last), 0.0, timer
 
+    def persist(self, p_seen, dist: float, retry) -> tuple[bool, np.ndarray]:
+        """The stuck-hand law, one bin: (back off now?, the next retry state ``[anchor (3),
+        bins without progress, bins of backing off left, retries]``)."""
+        retry = np.array(retry, dtype=float)
+        if self._retry_bins == 0:
+            return False, retry
+        if retry[4] > 0:
+            retry[4] -= 1
+            retry[:3], retry[3] = p_seen, 0.0
+            return True, retry
+        if (np.linalg.norm(np.asarray(p_seen) - retry[:3]) > self._params.retry_progress_m
+                or dist < self._params.trigger_radius_m):
+            retry[:3], retry[3] = p_seen, 0.0
+            return False, retry
+        retry[3] += 1
+        if retry[3] >= self._retry_bins and self._back_bins > 0:
+            retry[3], retry[4], retry[5] = 0.0, self._back_bins - 1, retry[5] + 1
+            return True, retry
+        return False, retry
+
+    def retries(self, context) -> int:
+        """How often the participant has backed off from a stuck hand so far."""
+        return int(context.get_discrete_state(self._retry_state).GetAtIndex(5))
+
     def _initialize(self, context, discrete_state):
         p_WT = self._p_WT.Eval(context)
+        discrete_state.get_mutable_vector(self._retry_state).SetFromVector(
+            np.r_[p_WT, 0.0, 0.0, 0.0])
         goal = np.concatenate([self._p_WG.Eval(context), self._cue.Eval(context)])
         discrete_state.get_mutable_vector(self._seen_state).SetFromVector(
             np.tile(p_WT, self._nv + 1))
@@ -161,7 +210,16 @@ class ParticipantIntent(LeafSystem):
                                self._p_WG.Eval(context), self._cue.Eval(context)])
         timer = int(context.get_discrete_state(self._timer_state).GetAtIndex(0))
         v_last = context.get_discrete_state(self._v_state).get_value()
-        v, trig, timer = self.intend(seen[:3], goal[:3], goal[3], timer, v_last)
+        e = goal[:3] - seen[:3]
+        dist = float(np.linalg.norm(e))
+        back, retry = self.persist(seen[:3], dist,
+                                   context.get_discrete_state(self._retry_state).get_value())
+        if back and dist > 0.0:
+            v = v_last + self._beta * (-e / dist * self._params.speed_mps - v_last)
+            trig, timer = 0.0, -1
+        else:
+            v, trig, timer = self.intend(seen[:3], goal[:3], goal[3], timer, v_last)
+        discrete_state.get_mutable_vector(self._retry_state).SetFromVector(retry)
         discrete_state.get_mutable_vector(self._seen_state).SetFromVector(seen)
         discrete_state.get_mutable_vector(self._goal_state).SetFromVector(goal)
         discrete_state.get_mutable_vector(self._timer_state).SetAtIndex(0, timer)
