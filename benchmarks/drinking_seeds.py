@@ -19,7 +19,8 @@ from assistive_drake import build_diagram, load_scenario, simulate
 from assistive_drake.assisted_task import apply_arguments
 
 KEYS = ("success", "task_complete", "task_time_s", "assistive_fraction", "triggers",
-        "ignored_triggers", "grasp_attempts", "failed_grasps", "dropped", "final_mode",
+        "ignored_triggers", "grasp_attempts", "failed_grasps", "dropped", "knocked_over",
+        "final_mode",
         "bottle_upright_error_m", "object_displacement_m", "max_wall_penetration_m",
         "sim_time_s", "wall_time_s", "realtime_factor")
 

@@ -77,17 +77,24 @@ def attach(built: BuiltDiagram, *, place) -> None:
         payload = log.trace("payload")[0]
         tcp = log.trace("X_WT")[4:7]
         held = payload > 0.5 * max(float(payload.max()), 1e-9)
-        gap, lowest = 0.0, np.inf
-        for i in range(0, t.size, 5):
+        start_z = center.CalcPoseInWorld(plant.GetMyContextFromRoot(initial)).translation()[2]
+        released = set(np.flatnonzero(held[:-1] & ~held[1:]) + 1)
+        gap, fell, fell_held, let_go = 0.0, False, False, False
+        for i in sorted(set(range(0, t.size, 5)) | released):
             plant.SetPositionsAndVelocities(scratch, X[:, i])
-            p_WO = center.CalcPoseInWorld(scratch).translation()
-            lowest = min(lowest, float(p_WO[2]))
+            X_i = center.CalcPoseInWorld(scratch)
+            p_WO = X_i.translation()
             if held[i]:
                 gap = max(gap, float(np.linalg.norm(p_WO - tcp[:, i])))
-        start_z = center.CalcPoseInWorld(plant.GetMyContextFromRoot(initial)).translation()[2]
-        # Dropped: it left the hand while held, or it fell below where it stood (let go
-        # in the air off the table: without assistance the trigger opens the hand anywhere).
-        dropped = bool(gap > 0.05 or lowest < start_z - 0.05)
+            if i in released and p_WO[2] > start_z + 0.03:  # let go in the air
+                let_go = True
+            down = p_WO[2] < start_z - 0.05 or X_i.rotation().matrix()[2, 2] < 0.5
+            if not fell and down:  # below where it stood, or tipped over (> 60°)
+                fell, fell_held = True, bool(held[:i + 1].any())
+        # Dropped: it left the hand while held, was let go in the air (without assistance
+        # a trigger opens the hand anywhere), or fell after it had been held. Knocked over:
+        # it fell or tipped before it was ever held.
+        dropped = bool(gap > 0.05 or let_go or fell_held)
         plant.SetPositionsAndVelocities(scratch, X[:, -1])
         X_WO = center.CalcPoseInWorld(scratch)
         tilt = math.degrees(math.acos(np.clip(X_WO.rotation().matrix()[2, 2], -1.0, 1.0)))
@@ -118,6 +125,7 @@ def attach(built: BuiltDiagram, *, place) -> None:
             "grasp_attempts": len(grasp_starts),
             "failed_grasps": len(failed),
             "dropped": dropped,
+            "knocked_over": fell and not fell_held,
             "max_hold_gap_m": gap,
             "max_wall_penetration_m": penetration,
             "bottle_upright_error_m": error,
@@ -154,7 +162,8 @@ def attach(built: BuiltDiagram, *, place) -> None:
             f"assistive skills {100 * m['assistive_fraction']:.0f} % of the task; "
             f"{m['triggers']} triggers ({m['ignored_triggers']} ignored)",
             f"grasps: {m['grasp_attempts']} attempts, {m['failed_grasps']} failed; "
-            f"dropped: {'yes' if m['dropped'] else 'no'}",
+            f"dropped: {'yes' if m['dropped'] else 'no'}"
+            f"{' (knocked over before the grasp)' if m['knocked_over'] else ''}",
             f"object {1000 * m['bottle_upright_error_m']:.0f} mm from its place target, "
             f"tilted {m['object_tilt_deg']:.1f}°; wall penetration "
             f"{1000 * m['max_wall_penetration_m']:.1f} mm",
