@@ -144,6 +144,8 @@ def test_a_file_on_a_base_changes_only_what_it_says(tmp_path):
     ("base: loop_b.scenario.yaml\n", "leads back to this file"),
     ("base: [drinking]\n", "base: expected"),
     ("base: drinking\nsimulation: {duraton: 1}\n", "simulation.duraton: unknown key"),
+    ("base: drinking\nhmi: {participant: {retry_after_s: -1.0}}\n",
+     "hmi.participant.retry_after_s: expected a finite number >= 0"),
 ])
 def test_bad_base_gives_one_line_error(tmp_path, body, fragment):
     (tmp_path / "loop_b.scenario.yaml").write_text("base: loop_a.scenario.yaml\n")

@@ -111,7 +111,8 @@ def ArmVisualServo_(T):
         thresholds, i.e. the hand would come to rest just inside their edge (≈ 1 cm short
         along the approach), and any perception error would put it outside. The planner
         decides when to stop (:class:`~assistive_drake.planner.FetchSequencer` closes the
-        hand once ``done`` has held for its ``settle_time``).
+        hand once ``done`` has held for the approach stage's ``arm_done`` exit's ``held_s``,
+        ``planner/fetch.skills.yaml``).
         """
 
         def _construct(self, params=None, converter=None):
