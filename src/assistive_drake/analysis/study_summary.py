@@ -1,0 +1,135 @@
+"""A study's results per cell: success rate (Wilson 95 % interval), task time, assistive
+fraction; written as ``summary.csv``, ``summary.md`` and ``summary.png``."""
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+__all__ = ["plot_summary", "summarize", "wilson_interval", "write_summary"]
+
+
+def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """The Wilson score interval of a success rate (95 % for z = 1.96)."""
+    if n == 0:
+        return 0.0, 1.0
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def _mean_interval(values) -> tuple[float | None, float | None, float | None]:
+    """Mean and its normal 95 % interval (None if empty)."""
+    values = np.asarray([v for v in values if v is not None], dtype=float)
+    if values.size == 0:
+        return None, None, None
+    mean = float(values.mean())
+    if values.size == 1:
+        return mean, mean, mean
+    half = 1.96 * float(values.std(ddof=1)) / math.sqrt(values.size)
+    return mean, mean - half, mean + half
+
+
+def summarize(lines: list[dict]) -> list[dict]:
+    """One row per cell (in the order cells first appear): trials, failed (raised),
+    successes, success rate with its interval, task time and assistive fraction of the
+    successful trials (mean and interval), failed grasps, drops."""
+    cells: dict[str, list[dict]] = {}
+    for line in lines:
+        label = " ".join(f"{k}={v}" for k, v in line["cell"].items())
+        cells.setdefault(label, []).append(line)
+    rows = []
+    for label, group in cells.items():
+        ok = [g for g in group if g.get("status") == "ok"]
+        won = [g["metrics"] for g in ok if g["metrics"].get("success")]
+        low, high = wilson_interval(len(won), len(ok))
+        time_mean, time_low, time_high = _mean_interval(m["task_time_s"] for m in won)
+        frac, frac_low, frac_high = _mean_interval(m["assistive_fraction"] for m in won)
+        rows.append({
+            "cell": label, **group[0]["cell"], "trials": len(group),
+            "errors": len(group) - len(ok), "successes": len(won),
+            "success_rate": len(won) / len(ok) if ok else None,
+            "success_low": low, "success_high": high,
+            "task_time_s": time_mean, "task_time_low": time_low, "task_time_high": time_high,
+            "assistive_fraction": frac, "assistive_low": frac_low, "assistive_high": frac_high,
+            "failed_grasps": sum(g["metrics"].get("failed_grasps", 0) for g in ok),
+            "dropped": sum(bool(g["metrics"].get("dropped")) for g in ok),
+        })
+    return rows
+
+
+def _fmt(value, digits=2) -> str:
+    if value is None:
+        return "–"
+    if isinstance(value, float):
+        return f"{value:.{digits}f}"
+    return str(value)
+
+
+def markdown_table(rows: list[dict]) -> str:
+    head = ("| cell | trials | success | 95 % interval | task time (s) | assistive | "
+            "failed grasps | dropped |\n|---|---|---|---|---|---|---|---|\n")
+    lines = []
+    for r in rows:
+        raised = f" ({r['errors']} raised)" if r["errors"] else ""
+        lines.append(
+            f"| {r['cell']} | {r['trials']}{raised} | {r['successes']}/"
+            f"{r['trials'] - r['errors']} | {_fmt(r['success_low'])}–"
+            f"{_fmt(r['success_high'])} | {_fmt(r['task_time_s'], 1)} | "
+            f"{_fmt(r['assistive_fraction'])} | {r['failed_grasps']} | {r['dropped']} |\n")
+    return head + "".join(lines)
+
+
+def plot_summary(rows: list[dict], title: str = "") -> Figure:
+    """Success rate and task time per cell, grouped by assistance, with 95 % intervals;
+    against the units if the grid varies them."""
+    fig = Figure(figsize=(10, 4), layout="constrained")
+    ax_s, ax_t = fig.subplots(1, 2)
+    by_units = all("n_tuned" in r for r in rows)
+    groups: dict[str, list[dict]] = {}
+    for r in rows:
+        key = ", ".join(f"{k} {r[k]}" for k in ("assistance", "hmi", "modulation_hz",
+                                                "visual_delay_s") if k in r)
+        groups.setdefault(key or "all", []).append(r)
+    for i, (label, group) in enumerate(groups.items()):
+        x = (np.array([r["n_tuned"] for r in group], dtype=float) if by_units
+             else np.arange(len(group)) + 0.1 * i)
+        s = np.array([r["success_rate"] if r["success_rate"] is not None else np.nan
+                      for r in group])
+        err = np.array([[r["success_rate"] - r["success_low"], r["success_high"]
+                         - r["success_rate"]] if r["success_rate"] is not None else [0, 0]
+                        for r in group]).T
+        ax_s.errorbar(x, s, yerr=err, marker="o", capsize=3, label=label)
+        t = np.array([r["task_time_s"] if r["task_time_s"] is not None else np.nan
+                      for r in group])
+        terr = np.array([[r["task_time_s"] - r["task_time_low"], r["task_time_high"]
+                          - r["task_time_s"]] if r["task_time_s"] is not None else [0, 0]
+                         for r in group]).T
+        ax_t.errorbar(x, t, yerr=terr, marker="o", capsize=3, label=label)
+    xlabel = "well-tuned units" if by_units else "cell"
+    ax_s.set(xlabel=xlabel, ylabel="success rate", ylim=(-0.05, 1.05),
+             title="success (95 % Wilson interval)")
+    ax_t.set(xlabel=xlabel, ylabel="task time of the successes (s)",
+             title="task time (mean, 95 % interval)")
+    ax_s.legend(fontsize=8)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def write_summary(out: Path, lines: list[dict], title: str = "") -> list[Path]:
+    """Writes ``summary.csv``, ``summary.md`` and ``summary.png`` into ``out``."""
+    from .figures import save_figure
+    out = Path(out)
+    rows = summarize(lines)
+    keys = list(dict.fromkeys(k for r in rows for k in r))
+    with (out / "summary.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=keys)
+        writer.writeheader()
+        writer.writerows(rows)
+    (out / "summary.md").write_text((f"# {title}\n\n" if title else "") + markdown_table(rows))
+    png = save_figure(plot_summary(rows, title), out / "summary.png")
+    return [out / "summary.csv", out / "summary.md", Path(png)]

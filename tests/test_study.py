@@ -1,0 +1,149 @@
+"""Monte Carlo studies (assistive_drake.study, `assistive-drake study`): the file, the grid,
+trials on 1 and 2 Dask workers, resuming after a kill, a trial that raises, the summary."""
+
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from assistive_drake.analysis.study_summary import summarize, wilson_interval, write_summary
+from assistive_drake.study import TrialSpec, load_study, read_results, run_study, run_trial, \
+    trial_specs
+from assistive_drake.validation import ScenarioError
+
+CLI = [sys.executable, "-m", "assistive_drake.cli"]
+QUICK = """description: two cells of the ideal HMI, 2 s each
+scenario: drinking
+grid:
+  assistance: [true, false]
+  hmi: [ideal]
+trials_per_cell: 2
+duration: 1.0
+"""
+
+
+def write(tmp_path, text, name="quick"):
+    path = tmp_path / f"{name}.study.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_grid_cells_and_the_decoders_a_cell_needs(tmp_path):
+    study = load_study(write(tmp_path, QUICK.replace("hmi: [ideal]", "n_tuned: [8, 15]")))
+    assert study.name == "quick" and study.cells() == [
+        {"assistance": "on", "hmi": "participant", "n_tuned": 8},
+        {"assistance": "on", "hmi": "participant", "n_tuned": 15},
+        {"assistance": "off", "hmi": "participant", "n_tuned": 8},
+        {"assistance": "off", "hmi": "participant", "n_tuned": 15}]
+    specs, jobs = trial_specs(study, tmp_path / "out")
+    assert len(specs) == 8 and [s.seed for s in specs[:2]] == [0, 1]
+    assert specs[0].key == "assistance=on hmi=participant n_tuned=8 seed=0"
+    # 15 units is the shipped decoders' participant; 8 needs its own decoder, 2-D and 3-D.
+    assert sorted(j.dims for j in jobs) == [2, 3]
+    assert all(j.participant.population.n_tuned == 8 for j in jobs)
+    assert all(s.decoder == "" for s in specs if dict(s.cell)["n_tuned"] == 15)
+
+
+def test_the_shipped_study_loads():
+    study = load_study("drinking_units")
+    assert len(study.cells()) == 6 and study.trials_per_cell >= 10
+    assert {c["assistance"] for c in study.cells()} == {"on", "off"}
+
+
+@pytest.mark.parametrize("text,fragment", [
+    (QUICK + "trails_per_cell: 3\n", "trails_per_cell: unknown key"),
+    (QUICK.replace("[true, false]", "[on, maybe]"), "grid.assistance"),
+    (QUICK.replace("hmi: [ideal]", "hmi: [telepathy]"), "grid.hmi: expected one of"),
+    (QUICK.replace("hmi: [ideal]", "n_tuned: [0]"), "grid.n_tuned[0]: expected"),
+    (QUICK.replace("scenario: drinking", "scenario: reach"), "a study runs task scenarios"),
+    (QUICK.replace("scenario: drinking", "scenario: nope"), "unknown scenario 'nope'"),
+    (QUICK + "name: x\n", "name: set by load_study"),
+])
+def test_a_malformed_study_file_gives_one_line(tmp_path, text, fragment):
+    with pytest.raises(ScenarioError) as info:
+        load_study(write(tmp_path, text))
+    assert "\n" not in str(info.value) and fragment in str(info.value), str(info.value)
+
+
+def test_the_cli_refuses_a_malformed_study_with_exit_2(tmp_path):
+    path = write(tmp_path, QUICK + "trails_per_cell: 3\n")
+    proc = subprocess.run(CLI + ["study", str(path), "--out", str(tmp_path / "o")],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"error: {path}: trails_per_cell: unknown")
+
+
+def test_a_trial_that_raises_is_a_failed_line(tmp_path):
+    scenario = tmp_path / "broken.scenario.yaml"
+    scenario.write_text("base: drinking\ntask: {object: teapot}\n")
+    line = run_trial(TrialSpec(str(scenario), (("hmi", "ideal"),), 3, 1.0))
+    assert line["status"] == "failed" and line["seed"] == 3
+    assert "teapot" in line["error"] and "\n" not in line["error"]
+
+
+def test_wilson_interval_and_summary(tmp_path):
+    low, high = wilson_interval(0, 2)
+    assert low == 0.0 and high == pytest.approx(0.6576, abs=1e-4)
+    low, high = wilson_interval(4, 6)
+    assert (low, high) == (pytest.approx(0.3000, abs=1e-4), pytest.approx(0.9032, abs=1e-4))
+    lines = [{"cell": {"assistance": "on"}, "status": "ok",
+              "metrics": {"success": s, "task_time_s": t, "assistive_fraction": 0.3,
+                          "failed_grasps": 1, "dropped": False}}
+             for s, t in ((True, 40.0), (True, 50.0), (False, None))]
+    lines.append({"cell": {"assistance": "on"}, "status": "failed", "error": "x"})
+    row, = summarize(lines)
+    assert (row["trials"], row["errors"], row["successes"]) == (4, 1, 2)
+    assert row["success_rate"] == pytest.approx(2 / 3) and row["task_time_s"] == 45.0
+    paths = write_summary(tmp_path, lines, "t")
+    assert [p.name for p in paths] == ["summary.csv", "summary.md", "summary.png"]
+    assert "| assistance=on | 4 (1 raised) | 2/3 |" in (tmp_path / "summary.md").read_text()
+
+
+def _comparable(lines):
+    return sorted((line["key"], json.dumps(line["metrics"], sort_keys=True))
+                  for line in lines)
+
+
+@pytest.fixture(scope="module")
+def one_worker(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("study1")
+    study = load_study(write(tmp, QUICK))
+    return study, run_study(study, tmp / "out", workers=1, progress=False)
+
+
+@pytest.mark.slow
+def test_two_workers_give_the_same_trials_as_one(one_worker, tmp_path):
+    study, lines = one_worker
+    assert len(lines) == 4 and all(line["status"] == "ok" for line in lines)
+    two = run_study(study, tmp_path / "out", workers=2, progress=False)
+    assert _comparable(two) == _comparable(lines)
+    assert _comparable(read_results(tmp_path / "out" / "trials.jsonl")) == _comparable(lines)
+    with pytest.raises(ScenarioError, match="--resume"):       # never overwritten
+        run_study(study, tmp_path / "out", workers=1, progress=False)
+
+
+@pytest.mark.slow
+def test_a_killed_study_resumes_without_running_a_trial_twice(one_worker, tmp_path):
+    study, lines = one_worker
+    path = write(tmp_path, QUICK)
+    out = tmp_path / "out"
+    proc = subprocess.Popen(CLI + ["study", str(path), "--workers", "1", "--out", str(out),
+                                   "--no-progress"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    results = out / "trials.jsonl"
+    deadline = time.monotonic() + 300
+    while len(read_results(results)) < 2 and time.monotonic() < deadline:
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=60) != 0
+    before = results.read_text().splitlines()
+    assert 2 <= len(before) < 4, "the kill must come mid-study"
+    resumed = run_study(study, out, workers=1, resume=True, progress=False)
+    after = results.read_text().splitlines()
+    assert after[:len(before)] == before                       # kept, not run again
+    assert len(after) == 4 and len({json.loads(t)["key"] for t in after}) == 4
+    assert _comparable(resumed) == _comparable(lines)
