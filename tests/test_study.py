@@ -99,8 +99,11 @@ def test_wilson_interval_and_summary(tmp_path):
     assert (row["trials"], row["errors"], row["successes"]) == (4, 1, 2)
     assert row["success_rate"] == pytest.approx(2 / 3) and row["task_time_s"] == 45.0
     paths = write_summary(tmp_path, lines, "t")
-    assert [p.name for p in paths] == ["summary.csv", "summary.md", "summary.png"]
+    assert [p.name for p in paths] == ["summary.csv", "summary.md", "paper.md", "summary.png"]
     assert "| assistance=on | 4 (1 raised) | 2/3 |" in (tmp_path / "summary.md").read_text()
+    paper = (tmp_path / "paper.md").read_text()
+    assert "| trials that succeed | 2/3 | – | DLR: 4 of 6 |" in paper
+    assert "| task time of the successes | 40–50 s (median 45) | – | DLR: 80–130 s |" in paper
 
 
 def _comparable(lines):

@@ -142,20 +142,26 @@ def add_arguments(parser) -> None:
     parser.add_argument("--hmi", choices=("participant", "ideal"), default=None,
                         help="participant: simulated BCI (default); ideal: its intention "
                              "itself, without neurons or decoder")
+    parser.add_argument("--dims", type=int, choices=(2, 3), default=None,
+                        help="2: the hand parallel to the table (the paper's, the default "
+                             "with assistance); 3: also up and down (the shipped 3-D "
+                             "decoder; the default without assistance)")
 
 
 def apply_arguments(scenario: AssistedTaskScenario, args) -> AssistedTaskScenario:
     """The scenario with the options applied (a new scenario; the file's is not changed)."""
     hmi, planner = scenario.hmi, scenario.planner
-    dims = 2
     if args.assistance is not None:
         planner = dataclasses.replace(planner, assistance=args.assistance == "on")
-    if not planner.assistance:
-        dims = 3
-        if hmi.participant is not None and hmi.participant.decoder.endswith("decoder_2d.npz"):
+    dims = getattr(args, "dims", None)
+    if dims is not None or not planner.assistance:
+        dims = dims or 3
+        other, mine = f"decoder_{5 - dims}d.npz", f"decoder_{dims}d.npz"
+        if hmi.participant is not None and hmi.participant.decoder.endswith(other):
             hmi = dataclasses.replace(hmi, participant=dataclasses.replace(
-                hmi.participant,
-                decoder=hmi.participant.decoder.replace("decoder_2d.npz", "decoder_3d.npz")))
+                hmi.participant, decoder=hmi.participant.decoder[:-len(other)] + mine))
+    else:
+        dims = 2
     if args.hmi == "ideal":
         intent = (hmi.participant.participant.intent
                   if hmi.participant is not None and hmi.participant.participant is not None

@@ -316,6 +316,9 @@ def run_study(study: Study, out: Path, *, workers: int = 1, scheduler: str | Non
     (out / "decoders").mkdir(exist_ok=True)
     # A worker that dies takes its trial with it: the scheduler gives the trial one more
     # worker, then reports it (KilledWorker), and the study records it as failed.
+    quiet = logging.getLogger("distributed")
+    level = quiet.level
+    quiet.setLevel(logging.WARNING)  # the scheduler's and nanny's INFO lines
     with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
         if scheduler:
             client, cluster = Client(scheduler), None
@@ -348,4 +351,5 @@ def run_study(study: Study, out: Path, *, workers: int = 1, scheduler: str | Non
             client.close()
             if cluster is not None:
                 cluster.close()
+            quiet.setLevel(level)
     return done

@@ -68,3 +68,24 @@ def test_ideal_hmi_completes_the_task_and_puts_the_bottle_back_within_2_cm():
     assert path[4][1].startswith("sensor: position")    # tilted to its goal at the mouth
     assert m["bottle_upright_error_m"] <= 0.02 and m["object_tilt_deg"] < 2.0
     assert m["failed_grasps"] == 0 and m["max_wall_penetration_m"] <= 0.01
+
+
+@pytest.mark.parametrize("options,decoder,assisted,dims", [
+    ({}, "decoder_2d.npz", True, 2),
+    ({"assistance": "off"}, "decoder_3d.npz", False, 3),
+    ({"dims": 3}, "decoder_3d.npz", True, 3),                 # 3-D with assistance
+    ({"assistance": "off", "dims": 2}, "decoder_2d.npz", False, 2),
+])
+def test_assistance_and_dims_options_pick_the_decoder(options, decoder, assisted, dims):
+    import argparse
+
+    from assistive_drake import build_diagram, load_scenario
+    from assistive_drake.assisted_task import apply_arguments
+    scenario = load_scenario("drinking")
+    args = argparse.Namespace(**{"assistance": None, "hmi": None, "dims": None, **options})
+    s = apply_arguments(scenario, args)
+    assert s.hmi.participant.decoder.endswith(decoder) and s.planner.assistance == assisted
+    assert scenario.hmi.participant.decoder.endswith("decoder_2d.npz")  # not mutated
+    assert build_diagram(s).part("hmi").dims == dims
+    ideal = apply_arguments(scenario, argparse.Namespace(**{**vars(args), "hmi": "ideal"}))
+    assert ideal.hmi.ideal.dims == dims

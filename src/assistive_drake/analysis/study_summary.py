@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-__all__ = ["plot_summary", "summarize", "wilson_interval", "write_summary"]
+__all__ = ["PAPER", "markdown_table", "paper_markdown", "plot_summary", "summarize",
+           "wilson_interval", "write_summary"]
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -131,5 +132,65 @@ def write_summary(out: Path, lines: list[dict], title: str = "") -> list[Path]:
         writer.writeheader()
         writer.writerows(rows)
     (out / "summary.md").write_text((f"# {title}\n\n" if title else "") + markdown_table(rows))
+    (out / "paper.md").write_text(paper_markdown(lines, title))
     png = save_figure(plot_summary(rows, title), out / "summary.png")
-    return [out / "summary.csv", out / "summary.md", Path(png)]
+    return [out / "summary.csv", out / "summary.md", out / "paper.md", Path(png)]
+
+
+#: The papers' numbers (../shared/PAPER_RESULTS.md): DLR drinking (assistance on), and
+#: UCF-MANUS Table 2 (manual mode vs. one-click assisted mode of their pick task).
+PAPER = {"dlr_success": (4, 6), "dlr_task_time_s": (80.0, 130.0),
+         "dlr_assistive": (0.25, 0.47), "manus_manual": (10.6, 28.1),
+         "manus_one_click": (4.0, 34.9)}
+
+#: Why ours differ, one sentence each (what the simulation leaves out or adds).
+WHY = {
+    "success": "Our participant retries a stuck hand and never tires; the paper's two "
+               "aborts were bottles pushed while aligning, which our reflex and retry "
+               "usually recover from.",
+    "task_time": "The simulated participant steers straight at each sub-goal at up to "
+                 "0.12 m/s with a 0.2 s visual delay and no pauses, hesitation or "
+                 "rest between sub-goals; the DLR participant took 20–60 s to align.",
+    "assistive": "The skills are the same motions at the same speeds as the paper's, so "
+                 "the assistive share follows from the free-control time, which is shorter "
+                 "here.",
+    "commands": "UCF-MANUS counts button presses of a joystick-like interface in a pick "
+                "task; ours are decoded BCI triggers of the drinking task, so only the "
+                "ratio between manual and assisted compares.",
+}
+
+
+def paper_markdown(lines: list[dict], title: str = "") -> str:
+    """Our numbers per assistance condition (all other conditions pooled) next to the
+    papers', with one sentence on each difference."""
+    out = [f"# {title or 'The study against the papers'}\n",
+           "| | ours: assistance on | ours: assistance off | paper |", "|---|---|---|---|"]
+    stats = {}
+    for mode in ("on", "off"):
+        ok = [g["metrics"] for g in lines
+              if g.get("status") == "ok" and g["cell"].get("assistance", "on") == mode]
+        won = [m for m in ok if m.get("success")]
+        times = [m["task_time_s"] for m in won]
+        frac = [m["assistive_fraction"] for m in won]
+        triggers = [m["triggers"] for m in ok if "triggers" in m]
+        stats[mode] = {
+            "success": f"{len(won)}/{len(ok)}" if ok else "–",
+            "task_time": (f"{min(times):.0f}–{max(times):.0f} s (median "
+                          f"{float(np.median(times)):.0f})" if times else "–"),
+            "assistive": (f"{100 * min(frac):.0f}–{100 * max(frac):.0f} %" if frac else "–"),
+            "commands": f"{np.mean(triggers):.1f} triggers" if triggers else "–"}
+    d = PAPER
+    rows = [("trials that succeed", "success",
+             f"DLR: {d['dlr_success'][0]} of {d['dlr_success'][1]}"),
+            ("task time of the successes", "task_time",
+             f"DLR: {d['dlr_task_time_s'][0]:.0f}–{d['dlr_task_time_s'][1]:.0f} s"),
+            ("time in assistive skills", "assistive",
+             f"DLR: {100 * d['dlr_assistive'][0]:.0f}–{100 * d['dlr_assistive'][1]:.0f} %"),
+            ("commands per trial", "commands",
+             f"UCF-MANUS: manual {d['manus_manual'][0]} ({d['manus_manual'][1]} s), one-click "
+             f"{d['manus_one_click'][0]:.0f} ({d['manus_one_click'][1]} s)")]
+    for label, key, paper in rows:
+        out.append(f"| {label} | {stats['on'][key]} | {stats['off'][key]} | {paper} |")
+    out.append("")
+    out += [f"- **{label}**: {WHY[key]}" for label, key, _ in rows]
+    return "\n".join(out) + "\n"
