@@ -23,6 +23,7 @@ from pydrake.systems.primitives import (Demultiplexer, LinearSystem, MatrixGain,
                                         Saturation)
 
 from ..control import JointHoldController
+from ..control.joint_hold_blocks import add_joint_hold_blocks
 from ..hand import (FingerJointDrive, FingerJointDriveParams, FingerPdCascade,
                     FingerPdCascadeParams, FingerTorqueSensor, FingerTorqueSensorParams,
                     FrictionConeGraspCheck, FrictionConeGraspCheckParams,
@@ -32,7 +33,7 @@ from ..hand.finger_loop_blocks import (cascade_state_space, drive_state_space,
                                        sensor_state_space, torque_filter_state_space)
 from ..hand.finger_torque_noise import FingerTorqueNoise
 from ..hand.friction_cone_grasp_check import filter_factor
-from ..validation import ScenarioError, check_number
+from ..validation import ScenarioError, check_choice, check_number
 from .arm import check_explicit_gains
 from .common import DriverPorts, one_kind
 
@@ -78,10 +79,17 @@ class HandHoldParams:
     """N·m/rad toward the held (open) posture."""
     damping: float = 0.005
     """N·m·s/rad."""
+    loop: str = "python"
+    """``python``: the :class:`~assistive_drake.control.JointHoldController` LeafSystem;
+    ``blocks``: the same law in Drake's C++ blocks (:func:`~assistive_drake.control.
+    joint_hold_blocks.add_joint_hold_blocks`, equal to 1e-9). Alone the blocks take 57 µs
+    per evaluation against the LeafSystem's 100; inside the reach diagram they were not
+    faster in interleaved runs on a busy machine, so they are not the default yet."""
 
     def check(self, where: str, key: str) -> None:
         check_number(where, f"{key}.stiffness", self.stiffness, low=0.0)
         check_number(where, f"{key}.damping", self.damping, low=0.0)
+        check_choice(where, f"{key}.loop", self.loop, ("blocks", "python"))
 
 
 @dataclasses.dataclass
@@ -280,7 +288,14 @@ def _add_hold(builder, station, params: HandHoldParams) -> DriverPorts:
     kp, kd = params.stiffness * gains, params.damping * gains
     check_explicit_gains(robot, q0, kp, kd, station.scenario.plant_config.time_step,
                          station.scenario.source, "drivers.hand.hold")
-    hold = builder.AddNamedSystem("hand_hold", JointHoldController(robot, kp, kd, q0))
+    if params.loop == "blocks":
+        blocks = add_joint_hold_blocks(builder, robot, kp, kd, q0, "hand_hold")
+        hold, hold_input, hold_output = (blocks.systems["actuation"], blocks.estimated_state,
+                                         blocks.actuation)
+    else:
+        hold = builder.AddNamedSystem("hand_hold", JointHoldController(robot, kp, kd, q0))
+        hold_input = hold.get_input_port_estimated_state()
+        hold_output = hold.get_output_port_actuation()
     mux = builder.AddNamedSystem("hand_hold_state_mux",
                                  Multiplexer([plant.num_multibody_states(station.arm),
                                               plant.num_multibody_states(station.hand)]))
@@ -289,8 +304,8 @@ def _add_hold(builder, station, params: HandHoldParams) -> DriverPorts:
     reorder = builder.AddNamedSystem("hand_hold_state",
                                      MatrixGain(robot_state_permutation(station)))
     builder.Connect(mux.get_output_port(0), reorder.get_input_port())
-    builder.Connect(reorder.get_output_port(), hold.get_input_port_estimated_state())
+    builder.Connect(reorder.get_output_port(), hold_input)
     split = builder.AddNamedSystem("hand_hold_actuation", Demultiplexer([n_arm, n_hand]))
-    builder.Connect(hold.get_output_port_actuation(), split.get_input_port(0))
+    builder.Connect(hold_output, split.get_input_port(0))
     builder.Connect(split.get_output_port(1), plant.get_actuation_input_port(station.hand))
     return DriverPorts(systems={"hand_hold": hold})
