@@ -314,6 +314,8 @@ def run_study(study: Study, out: Path, *, workers: int = 1, scheduler: str | Non
     jobs = [j for j in jobs if not Path(j.path).is_file()
             and any(s.decoder == j.path for s in todo)]
     (out / "decoders").mkdir(exist_ok=True)
+    if not todo:
+        return done
     # A worker that dies takes its trial with it: the scheduler gives the trial one more
     # worker, then reports it (KilledWorker), and the study records it as failed.
     quiet = logging.getLogger("distributed")
