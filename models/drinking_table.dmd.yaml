@@ -1,10 +1,17 @@
-# The drinking scene's table side (drinking.dmd.yaml, drinking_face.dmd.yaml): the table,
+# The drinking scene's table side (drinking.dmd.yaml, drinking_face.dmd.yaml): the floor (what
+# falls off the table lands on it), the table,
 # arm7 with hand5 at the table's side, and the user's seat frame across (at +x, facing the
 # arm). The arm stands beside the table on the user's right (as the DLR arm stood beside the
 # participant's wheelchair), so that the way from the bottle to the mouth stays inside its
 # workspace: on the workcell's mount the elbow reaches its joint limit halfway to the mouth.
 # World frame: origin on the floor below the table's centre, z up.
 directives:
+- add_model:
+    name: floor
+    file: package://assistive_drake/floor.sdf
+- add_weld:
+    parent: world
+    child: floor::floor_link
 - add_model:
     name: table
     file: package://assistive_drake/table.sdf

@@ -644,6 +644,19 @@ def table() -> ET.Element:
     return sdf
 
 
+FLOOR_SIZE = (6.0, 6.0, 0.1)
+FLOOR_GREY = (0.55, 0.55, 0.52, 1.0)
+
+
+def floor() -> ET.Element:
+    """The floor: a box whose top face is its origin's plane (z = 0), for what falls."""
+    sdf, model = new_model("floor")
+    add_link(model, "floor_link", 100.0, [
+        Part("slab", Box(FLOOR_SIZE), (0.0, 0.0, -FLOOR_SIZE[2] / 2), color=FLOOR_GREY,
+             collide=True, contact=TABLE_CONTACT)])
+    return sdf
+
+
 # bottle and glass --------------------------------------------------------------------------
 
 def container(model_name: str, link_name: str, radius: float, height: float, mass: float,
@@ -1015,6 +1028,7 @@ MODELS: dict[str, Callable[[], ET.Element]] = {
     "hand5.sdf": hand5,
     "gripper2.sdf": gripper2,
     "table.sdf": table,
+    "floor.sdf": floor,
     "bottle.sdf": bottle,
     "glass.sdf": glass,
     "seated_user.sdf": seated_user,
