@@ -149,11 +149,12 @@ WHY = {
                "aborts were bottles pushed while aligning, which our reflex and retry "
                "usually recover from.",
     "task_time": "The simulated participant steers straight at each sub-goal at up to "
-                 "0.12 m/s with a 0.2 s visual delay and no pauses, hesitation or "
-                 "rest between sub-goals; the DLR participant took 20–60 s to align.",
-    "assistive": "The skills are the same motions at the same speeds as the paper's, so "
-                 "the assistive share follows from the free-control time, which is shorter "
-                 "here.",
+                 "0.12 m/s with a 0.2 s visual delay and no pauses, hesitation or rest "
+                 "between sub-goals; the DLR participant's valid grasps came at about 20 s.",
+    "assistive": "The share depends on our skills' durations (lift 20 cm at 8 cm/s, a 50° "
+                 "tilt at up to 0.6 rad/s, release at 4 cm/s, 8 s of drinking) and on the "
+                 "free-control time, which is shorter here; the paper's skill speeds are "
+                 "not given.",
     "commands": "UCF-MANUS counts button presses of a joystick-like interface in a pick "
                 "task; ours are decoded BCI triggers of the drinking task, so only the "
                 "ratio between manual and assisted compares.",
