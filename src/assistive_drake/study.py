@@ -326,7 +326,7 @@ def run_study(study: Study, out: Path, *, workers: int = 1, scheduler: str | Non
             client, cluster = Client(scheduler), None
         else:
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, silence_logs=logging.WARNING)
+                                   dashboard_address=":0", silence_logs=logging.WARNING)
             client = Client(cluster)
         try:
             if jobs:
