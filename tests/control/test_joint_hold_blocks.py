@@ -62,3 +62,28 @@ def test_the_hand_hold_driver_runs_either_loop():
         finals.append(plant.GetPositions(plant.GetMyContextFromRoot(
             result.simulator.get_context())))
     np.testing.assert_allclose(finals[0], finals[1], atol=1e-9)
+
+
+def test_the_diagram_owns_the_controller_plant():
+    """_PlantOwner keeps the plant alive once the caller drops it (InverseDynamics only points
+    at it; without the owner this evaluation read freed memory)."""
+    import gc
+
+    from assistive_drake.control.joint_hold_blocks import _PlantOwner
+
+    def build():
+        plant = make_robot_plant(make_station(load_scenario("reach")))
+        n = plant.num_positions()
+        builder = DiagramBuilder()
+        blocks = add_joint_hold_blocks(builder, plant, np.zeros(n), np.zeros(n), np.zeros(n))
+        builder.ExportInput(blocks.estimated_state, "estimated_state")
+        builder.ExportOutput(blocks.actuation, "actuation")
+        return builder.Build(), n
+    diagram, n = build()
+    gc.collect()
+    owner = diagram.GetSubsystemByName("joint_hold_model")
+    assert isinstance(owner, _PlantOwner) and owner.plant.num_positions() == n
+    assert owner.num_input_ports() == owner.num_output_ports() == 0
+    context = diagram.CreateDefaultContext()
+    diagram.get_input_port(0).FixValue(context, np.zeros(2 * n))
+    assert np.all(np.isfinite(diagram.get_output_port(0).Eval(context)))

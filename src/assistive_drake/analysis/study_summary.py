@@ -84,6 +84,14 @@ def markdown_table(rows: list[dict]) -> str:
     return head + "".join(lines)
 
 
+def _with_interval(rows: list[dict], key: str, low: str, high: str):
+    """Values (NaN where None) and their asymmetric error bars (2 × n)."""
+    y = np.array([r[key] if r[key] is not None else np.nan for r in rows])
+    err = np.array([[r[key] - r[low], r[high] - r[key]] if r[key] is not None else [0, 0]
+                    for r in rows]).T
+    return y, err
+
+
 def plot_summary(rows: list[dict], title: str = "") -> Figure:
     """Success rate and task time per cell, grouped by assistance, with 95 % intervals;
     against the units if the grid varies them."""
@@ -98,18 +106,10 @@ def plot_summary(rows: list[dict], title: str = "") -> Figure:
     for i, (label, group) in enumerate(groups.items()):
         x = (np.array([r["n_tuned"] for r in group], dtype=float) if by_units
              else np.arange(len(group)) + 0.1 * i)
-        s = np.array([r["success_rate"] if r["success_rate"] is not None else np.nan
-                      for r in group])
-        err = np.array([[r["success_rate"] - r["success_low"], r["success_high"]
-                         - r["success_rate"]] if r["success_rate"] is not None else [0, 0]
-                        for r in group]).T
-        ax_s.errorbar(x, s, yerr=err, marker="o", capsize=3, label=label)
-        t = np.array([r["task_time_s"] if r["task_time_s"] is not None else np.nan
-                      for r in group])
-        terr = np.array([[r["task_time_s"] - r["task_time_low"], r["task_time_high"]
-                          - r["task_time_s"]] if r["task_time_s"] is not None else [0, 0]
-                         for r in group]).T
-        ax_t.errorbar(x, t, yerr=terr, marker="o", capsize=3, label=label)
+        for ax, key, low, high in ((ax_s, "success_rate", "success_low", "success_high"),
+                                   (ax_t, "task_time_s", "task_time_low", "task_time_high")):
+            y, err = _with_interval(group, key, low, high)
+            ax.errorbar(x, y, yerr=err, marker="o", capsize=3, label=label)
     xlabel = "well-tuned units" if by_units else "cell"
     ax_s.set(xlabel=xlabel, ylabel="success rate", ylim=(-0.05, 1.05),
              title="success (95 % Wilson interval)")

@@ -12,30 +12,14 @@ can load both with :func:`assistive_drake.hmi.load_decoder`.
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import os
 import sys
 from pathlib import Path
 
+from ._args import nonnegative_int, positive_int
+
 __all__ = ["decoder_path", "register"]
-
-
-def _nonnegative_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}")
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
-    return value
-
-
-def _positive_int(text: str) -> int:
-    value = _nonnegative_int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
-    return value
 
 
 def register(subparsers) -> None:
@@ -51,18 +35,18 @@ def register(subparsers) -> None:
     p.add_argument("--out", default=None, metavar="FILE|DIR",
                    help="decoder file to write (.npz), or an existing folder to write "
                         "decoder_<dims>d.npz in (default: out/decoder_<dims>d.npz)")
-    p.add_argument("--seed", type=_nonnegative_int, default=0,
+    p.add_argument("--seed", type=nonnegative_int, default=0,
                    help="seed of the target orders (default 0)")
-    p.add_argument("--participant-seed", type=_nonnegative_int, default=None,
+    p.add_argument("--participant-seed", type=nonnegative_int, default=None,
                    help="seed of the participant's neurons (default: the default participant)")
-    p.add_argument("--units", type=_nonnegative_int, default=None,
+    p.add_argument("--units", type=nonnegative_int, default=None,
                    help="well-tuned units of the participant (default 15)")
-    p.add_argument("--blocks", type=_positive_int, default=None,
+    p.add_argument("--blocks", type=positive_int, default=None,
                    help="repetitions of the open-loop listing (default 8)")
-    p.add_argument("--runs", type=_nonnegative_int, default=None,
+    p.add_argument("--runs", type=nonnegative_int, default=None,
                    help="closed-loop runs, each followed by a refit (default 4; 0: open loop "
                         "only)")
-    p.add_argument("--trials", type=_positive_int, default=None,
+    p.add_argument("--trials", type=positive_int, default=None,
                    help="out-and-back trials per closed-loop run (default 8)")
     p.add_argument("--no-evaluate", action="store_true",
                    help="skip the held-out evaluation session")

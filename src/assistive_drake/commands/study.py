@@ -12,16 +12,7 @@ installed on each), then point the study at the scheduler::
 import sys
 from pathlib import Path
 
-
-def _positive_int(text: str) -> int:
-    import argparse
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {value}")
-    return value
+from ._args import positive_int
 
 
 def register(subparsers) -> None:
@@ -32,9 +23,9 @@ def register(subparsers) -> None:
                     "the trials per cell, on Dask. Each finished trial is appended to "
                     "DIR/trials.jsonl at once; then DIR/summary.{csv,md,png}.")
     p.add_argument("name", metavar="NAME", help="study name or .study.yaml file")
-    p.add_argument("--trials", type=_positive_int, default=None,
+    p.add_argument("--trials", type=positive_int, default=None,
                    help="trials per cell (default: the file's trials_per_cell)")
-    p.add_argument("--workers", type=_positive_int, default=2,
+    p.add_argument("--workers", type=positive_int, default=2,
                    help="worker processes of the local cluster (default 2)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="an existing Dask scheduler (tcp://HOST:8786) instead of a local one")

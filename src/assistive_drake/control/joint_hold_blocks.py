@@ -21,8 +21,13 @@ __all__ = ["JointHoldBlocks", "add_joint_hold_blocks"]
 
 
 class _PlantOwner(LeafSystem):
-    """No ports, no events: keeps the controller plant alive as long as the diagram (Drake's
-    ``InverseDynamics`` only points at its plant)."""
+    """Keeps the controller plant alive as long as the diagram: Drake's ``InverseDynamics``
+    only points at its plant. Nothing runs: no ports, no events.
+
+    .. pydrake_system::
+
+        name: PlantOwner
+    """
 
     def __init__(self, plant: MultibodyPlant):
         super().__init__()
