@@ -26,9 +26,8 @@ drivers:
         table_z: 0.80                   # the TCP stays 5 cm above the table top (z is world z)
       integrator:
         speed_limit: 0.25
-      detector:
-        # Raised: the base's accelerations load the arm like a contact would.
-        contact_threshold: [12.0, 12.0, 8.0, 8.0, 4.0, 3.0, 3.0]   # N·m
+      # The detector's default thresholds: the kernel's model includes the base's motion
+      # (base_motion_torque), so a turning, braking base is not a contact.
   hand:
     model_instance: hand5
     cascade:

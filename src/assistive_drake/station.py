@@ -14,7 +14,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import (FlattenModelDirectives, ModelDirectives, Parser,
                                        ProcessModelDirectives)
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
-from pydrake.multibody.tree import (FixedOffsetFrame, FrameIndex, JointIndex,
+from pydrake.multibody.tree import (FixedOffsetFrame, PlanarJoint, FrameIndex, JointIndex,
                                     ModelInstanceIndex, RotationalInertia, SpatialInertia)
 from typing import Callable
 
@@ -278,7 +278,7 @@ def _root_weld(plant: MultibodyPlant, instance: ModelInstanceIndex):
 
 
 def make_robot_plant(station: Station, *, hand_joints: bool = True, payload_frame: str = "",
-                     time_step: float = 0.0) -> MultibodyPlant:
+                     time_step: float = 0.0, planar_base: bool = False) -> MultibodyPlant:
     """A finalized plant of the arm and (if present) the hand alone, as mounted in the station.
 
     The controller's own model: same files, same mounting pose (so gravity points the same
@@ -288,6 +288,10 @@ def make_robot_plant(station: Station, *, hand_joints: bool = True, payload_fram
     only.
     With ``payload_frame`` (e.g. ``"tcp"``) a massless body ``payload`` is welded at that frame:
     a controller sets its mass in its own context to the load it carries (a grasped bottle).
+    With ``planar_base`` the arm is mounted on a massless body ``moving_base`` (its own model
+    instance) that a planar joint ``moving_base`` (x, y, yaw in the world's x-y plane) joins to
+    the world, at the world origin: the model of an arm riding on a mobile base
+    (:class:`~assistive_drake.base.BaseMotionTorque`).
     """
     scene = station.plant
     context = scene.CreateDefaultContext()
@@ -312,6 +316,12 @@ def make_robot_plant(station: Station, *, hand_joints: bool = True, payload_fram
         child = robot.GetBodyByName(weld.child_body().name(), added).body_frame()
         if previous is None:
             parent = robot.world_frame()
+            if planar_base:
+                base = robot.AddRigidBody("moving_base", robot.AddModelInstance("moving_base"),
+                                          SpatialInertia.Zero())
+                robot.AddJoint(PlanarJoint("moving_base", robot.world_frame(),
+                                           base.body_frame(), np.zeros(3)))
+                parent = base.body_frame()
             X_PC = scene.CalcRelativeTransform(
                 context, scene.world_frame(), weld.child_body().body_frame())
         else:

@@ -72,6 +72,8 @@ class ModularKernel:
         self.applied_actuation = observer.get_input_port_actuation()
         self.payload = [impedance.get_input_port_payload_kg(),
                         observer.get_input_port_payload_kg()]
+        self.base_motion_torque = [impedance.get_input_port_base_motion_torque(),
+                                   observer.get_input_port_base_motion_torque()]
         self.outputs = {
             "actuation": impedance.get_output_port_actuation(),
             "X_WT": tcp.get_output_port_X_WT(), "V_WT": tcp.get_output_port_V_WT(),
@@ -106,6 +108,7 @@ class FusedKernel:
         self.V_WT_commanded = k.get_input_port_V_WT_commanded()
         self.applied_actuation = k.get_input_port_applied_actuation()
         self.payload = [k.get_input_port_payload_kg()]
+        self.base_motion_torque = [k.get_input_port_base_motion_torque()]
         self.outputs = {k.get_output_port(i).get_name(): k.get_output_port(i)
                         for i in range(k.num_output_ports())}
 

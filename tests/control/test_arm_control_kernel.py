@@ -21,7 +21,7 @@ from kernel_fixtures import (REST_Q, FusedKernel, ModularKernel, kernel_rig,
 
 N = 7
 INPUTS = [("estimated_state", 14), ("V_WT_commanded", 6), ("applied_actuation", 7),
-          ("payload_kg", 1), ("release_block", 1)]
+          ("payload_kg", 1), ("release_block", 1), ("base_motion_torque", 7)]
 OUTPUTS = [("actuation", 7), ("X_WT", 7), ("V_WT", 6), ("X_WT_desired", 7),
            ("wall_wrench", 6), ("wall_torque", 7), ("active_walls", 8),
            ("external_torque", 7), ("collision", 4), ("contact", 1), ("rejected_inputs", 1),
@@ -73,7 +73,7 @@ def test_direct_feedthrough_is_from_the_state_and_payload_only(plant, params):
     u = k.get_output_port_actuation().get_index()
     for name, feedthrough in (("estimated_state", True), ("V_WT_commanded", False),
                               ("applied_actuation", False), ("payload_kg", True),
-                              ("release_block", False)):
+                              ("release_block", False), ("base_motion_torque", True)):
         assert k.HasDirectFeedthrough(k.GetInputPort(name).get_index(), u) == feedthrough
     for name in ("X_WT_desired", "external_torque", "collision", "contact",
                  "rejected_inputs"):
@@ -117,12 +117,17 @@ class OpenLoop:
         builder.ExportInput(self.kernel.payload[0], "payload_kg")
         for port in self.kernel.payload[1:]:
             builder.ConnectInput("payload_kg", port)
+        builder.ExportInput(self.kernel.base_motion_torque[0], "base_motion_torque")
+        for port in self.kernel.base_motion_torque[1:]:
+            builder.ConnectInput("base_motion_torque", port)
         for name, port in self.kernel.outputs.items():
             builder.ExportOutput(port, name)
         self.diagram = builder.Build()
         self.context = self.diagram.CreateDefaultContext()
 
     def set(self, inputs, state, payload=True):
+        """Fixes ``inputs`` (``payload_kg`` only with ``payload``; optional ports missing
+        from ``inputs`` stay unconnected)."""
         for name, value in inputs.items():
             if name != "payload_kg" or payload:
                 self.diagram.GetInputPort(name).FixValue(self.context, value)
@@ -179,7 +184,13 @@ def random_case(rng, plant, case):
     inputs = {"estimated_state": np.r_[q, v], "V_WT_commanded": command,
               "applied_actuation": g + rng.normal(scale=2.0, size=N),
               "payload_kg": [rng.uniform(0.0, 0.6)]}
+    if trial_uses_base_motion(case):  # a base braking and turning under the arm
+        inputs["base_motion_torque"] = rng.normal(scale=[2.0, 1.0, 1.0, 0.5, 0.2, 0.2, 0.05])
     return inputs, np.r_[integrator, observer, detector]
+
+
+def trial_uses_base_motion(case):
+    return case % 2 == 1
 
 
 JIT = [False] + ([True] if kernel_jit.AVAILABLE else [])
@@ -307,6 +318,32 @@ def test_payload_input_keeps_a_held_mass_out_of_the_external_torque(plant):
                                                  plant.world_frame(), plant.world_frame())
     gravity = Jv.T @ [0.0, 0.0, -m * 9.81]  # the load's weight, as an external torque
     np.testing.assert_allclose(without, gravity, atol=0.02 + 0.03 * np.abs(gravity).max())
+
+
+@pytest.mark.parametrize("kind", [FusedKernel, ModularKernel])
+def test_base_motion_torque_joins_gravity_in_impedance_and_observer(plant, kind):
+    """τ_B on ``base_motion_torque`` is part of g(q) for both laws: the actuation grows by
+    τ_B, and an arm that stays at rest while its joints receive only g(q) reads τ_ext → τ_B
+    (something else held it; default walls: none touched, no torque at its limit)."""
+    rig = OpenLoop(kind, plant, ArmControlKernelParams())
+    rng = np.random.default_rng(3)
+    inputs, state = random_case(rng, plant, 0)
+    inputs["estimated_state"] = np.r_[REST_Q, np.zeros(N)]
+    X, ctx = tcp_pose(plant, REST_Q)
+    inputs["applied_actuation"] = -plant.CalcGravityGeneralizedForces(ctx)
+    inputs["payload_kg"] = [0.0]
+    state[:7] = pose_vector(X)  # at the desired pose, away from the walls
+    state[13:28] = np.r_[np.zeros(N), np.zeros(N), 0.0]
+    rig.set(inputs, state)
+    base_free = rig.outputs()["actuation"]
+    tau_B = np.array([1.5, -0.8, 0.6, 0.3, -0.2, 0.1, 0.05])
+    rig.diagram.GetInputPort("base_motion_torque").FixValue(rig.context, tau_B)
+    assert rig.outputs()["torque_limited"][0] == 0
+    np.testing.assert_allclose(rig.outputs()["actuation"] - base_free, tau_B, atol=1e-10)
+    for _ in range(400):  # 0.4 s: 60 of the observer's time constants 1/K_O
+        rig.step()
+    np.testing.assert_allclose(rig.outputs()["external_torque"], tau_B,
+                               atol=0.02 * np.abs(tau_B).max())
 
 
 def test_the_package_runs_without_the_jit():

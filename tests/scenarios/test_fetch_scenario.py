@@ -5,7 +5,11 @@ checks."""
 
 import dataclasses
 
+import numpy as np
 import pytest
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.systems.analysis import Simulator
 
 from assistive_drake import build_diagram, load_scenario, simulate
 from assistive_drake.hand import GraspState
@@ -41,6 +45,12 @@ def test_fetch_completes(run):
     assert m["base_final_error_m"] < 0.01 and m["base_final_error_rad"] < 0.015
     assert m["arm_final_error_m"] < 0.01 and m["arm_final_error_rad"] < 0.02
     assert 0 < m["task_time_s"] < 13.0
+    # The kernel runs with the detector's default thresholds: its model includes the base's
+    # motion, so driving, turning and braking read as no contact (without base_motion_torque
+    # the residual reached 1.4× the shoulder's threshold as the base started and stopped).
+    assert not m["arm_contact_detected"]
+    assert m["peak_external_torque_ratio_base_moving"] < 0.3
+    assert m["peak_external_torque_ratio"] < 0.9
     causes = [t.split("(")[1].split(":")[0] for t in m["transitions"]]
     assert causes == ["user", "sensor", "sensor", "sensor", "sensor"]
     seq = built.part("fetch_sequencer")
@@ -62,6 +72,35 @@ def test_station_drives_the_robot_and_parts_sit_outside(run):
     for name in ("fetch_sequencer", "gesture_trigger", "virtual_visual_servo_pose"):
         assert built.diagram.HasSubsystemNamed(name)
         assert not station.diagram.HasSubsystemNamed(name)
+
+
+@pytest.mark.slow
+def test_a_push_while_the_base_drives_is_detected():
+    """Default thresholds do not blind the detector: mid-drive (the base accelerating and
+    turning toward the table) a 20 N push on link4 is a contact within 50 ms."""
+    scenario = quick(load_scenario("fetch"))
+    built = build_diagram(dataclasses.replace(
+        scenario, recording=dataclasses.replace(scenario.recording, html=False)))
+    station = built.station
+    context = built.create_context()
+    simulator = Simulator(built.diagram, context)
+    simulator.Initialize()
+    simulator.AdvanceTo(1.6)  # 0.8 s into base_servo
+    sc = station.diagram.GetMyMutableContextFromRoot(context)
+    assert built.part("fetch_sequencer").mode(
+        built.part("fetch_sequencer").GetMyContextFromRoot(context)) == "base_servo"
+    assert station.output("arm.contact").Eval(sc)[0] == 0
+    push = ExternallyAppliedSpatialForce()
+    push.body_index = station.plant.GetBodyByName("link4", station.arm).index()
+    push.p_BoBq_B = np.zeros(3)
+    push.F_Bq_W = SpatialForce(np.zeros(3), np.array([20.0, 0.0, 0.0]))
+    station.input("applied_spatial_force").FixValue(sc, [push])
+    t_push, detected = context.get_time(), None
+    while context.get_time() < t_push + 0.2 and detected is None:
+        simulator.AdvanceTo(context.get_time() + 0.005)
+        if station.output("arm.contact").Eval(sc)[0]:
+            detected = context.get_time() - t_push
+    assert detected is not None and detected <= 0.05, detected
 
 
 def test_checks():

@@ -27,7 +27,7 @@ from .desired_pose_integrator import (STATE_SIZE as INTEGRATOR_STATE_SIZE, relea
                                       DesiredPoseIntegratorParams, desired_pose_initial_state,
                                       desired_pose_step)
 from .momentum_observer import MomentumObserverParams, observer_initial_state, observer_step
-from .robot_model import RobotModel
+from .robot_model import RobotModel, with_base_motion
 from .tcp_kinematics import tcp_pose_and_velocity
 from .virtual_environment import (VirtualEnvironmentParams, wall_arrays, wall_forces,
                                   walls_from_params)
@@ -73,6 +73,7 @@ def ArmControlKernel_(T):
             - applied_actuation
             - payload_kg (optional)
             - release_block (optional)
+            - base_motion_torque (optional)
             output_ports:
             - actuation
             - X_WT
@@ -131,7 +132,9 @@ def ArmControlKernel_(T):
         TCP (the grasped bottle); while it is not connected the numeric parameter
         ``payload_kg`` (default ``params.impedance.payload_kg``) is used. The impedance's
         gravity compensation and the observer's model both include it, so a held bottle
-        does not read as an external torque.
+        does not read as an external torque. ``base_motion_torque`` (generalized, when
+        connected) is what the arm needs because the base under it moves
+        (:class:`~assistive_drake.base.BaseMotionTorque`); it is added to g(q) in both.
 
         Args:
             controller_plant: finalized float plant of the arm with the hand welded
@@ -210,6 +213,7 @@ def ArmControlKernel_(T):
             self._applied = self.DeclareVectorInputPort(name="applied_actuation", size=n)
             self._payload = self.DeclareVectorInputPort(name="payload_kg", size=1)
             self._release = self.DeclareVectorInputPort(name="release_block", size=1)
+            self._base_torque = self.DeclareVectorInputPort(name="base_motion_torque", size=n)
             self._payload_index = self.DeclareNumericParameter(
                 model_vector=BasicVector_[T]([imp.payload_kg]))
             model = np.concatenate([desired_pose_initial_state([1.0] + [0.0] * 6),
@@ -223,6 +227,7 @@ def ArmControlKernel_(T):
                 prerequisites_of_calc={
                     self.input_port_ticket(self._state.get_index()),
                     self.input_port_ticket(self._payload.get_index()),
+                    self.input_port_ticket(self._base_torque.get_index()),
                     self.numeric_parameter_ticket(NumericParameterIndex(self._payload_index))})
             self._impedance = self.DeclareCacheEntry(
                 description="impedance torque",
@@ -273,6 +278,9 @@ def ArmControlKernel_(T):
 
         def get_input_port_release_block(self):
             return self._release
+
+        def get_input_port_base_motion_torque(self):
+            return self._base_torque
 
         def get_output_port_actuation(self):
             return self._outputs["actuation"]
@@ -326,6 +334,7 @@ def ArmControlKernel_(T):
             k = self._robot.kinematics(self._state.Eval(context), self._payload_mass(context),
                                        dynamics=True, mass_rate=True, elbow=self._elbow_on,
                                        inverse=not self._jit)
+            k = with_base_motion(k, self._base_torque, context)
             if self._jit:
                 X_WT, V_WT, f_V, tau_VE, active = kernel_jit.state_laws(
                     k.R_WT, k.p_WT, k.J_WT, k.v, *self._jit_walls)

@@ -11,7 +11,7 @@ from pydrake.systems.framework import (BasicVector_, LeafSystem_, NumericParamet
                                        ValueProducer)
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from .robot_model import (RobotModel, _scalars, _sqrt, quaternion_error,
+from .robot_model import (RobotModel, with_base_motion, _scalars, _sqrt, quaternion_error,
                           quaternion_from_rotation_matrix)
 
 __all__ = ["CartesianImpedanceController", "CartesianImpedanceController_",
@@ -114,6 +114,7 @@ def CartesianImpedanceController_(T):
             - X_WT_desired
             - feedforward_torque
             - payload_kg (optional)
+            - base_motion_torque (optional)
             output_ports:
             - actuation
             - torque_limited
@@ -131,7 +132,9 @@ def CartesianImpedanceController_(T):
         τ_ff is added before the limits (the virtual walls' τ_VE, eq. 3). g(q), M, J come
         from the controller's own plant (the arm with the hand welded as one body and a
         ``payload`` body at the TCP whose mass is the ``payload_kg`` input when it is
-        connected, else the numeric parameter ``payload_kg``).
+        connected, else the numeric parameter ``payload_kg``). ``base_motion_torque`` (when
+        connected) is added to g(q): the arm's model on a moving base
+        (:class:`~assistive_drake.base.BaseMotionTorque`).
         ``torque_limited`` is 1 when any joint hit its limit. The output is direct
         feedthrough: inside the 1 ms discrete plant it is evaluated at 1 kHz.
 
@@ -164,6 +167,7 @@ def CartesianImpedanceController_(T):
             self._desired = self.DeclareVectorInputPort(name="X_WT_desired", size=7)
             self._feedforward = self.DeclareVectorInputPort(name="feedforward_torque", size=n)
             self._payload = self.DeclareVectorInputPort(name="payload_kg", size=1)
+            self._base_torque = self.DeclareVectorInputPort(name="base_motion_torque", size=n)
             self._payload_index = self.DeclareNumericParameter(
                 model_vector=BasicVector_[T]([params.payload_kg]))
             # The law once per distinct inputs: both outputs read it.
@@ -173,7 +177,8 @@ def CartesianImpedanceController_(T):
                                              calc=self._calc_law),
                 prerequisites_of_calc={
                     self.input_port_ticket(port.get_index()) for port in
-                    (self._state, self._desired, self._feedforward, self._payload)}
+                    (self._state, self._desired, self._feedforward, self._payload,
+                     self._base_torque)}
                 | {self.numeric_parameter_ticket(NumericParameterIndex(self._payload_index))})
             self._actuation = self.DeclareVectorOutputPort(
                 name="actuation", size=n, calc=self._calc_actuation,
@@ -198,6 +203,9 @@ def CartesianImpedanceController_(T):
         def get_input_port_payload_kg(self):
             return self._payload
 
+        def get_input_port_base_motion_torque(self):
+            return self._base_torque
+
         def get_output_port_actuation(self):
             return self._actuation
 
@@ -218,6 +226,7 @@ def CartesianImpedanceController_(T):
             robot = self._robot
             k = robot.kinematics(self._state.Eval(context), self._payload_mass(context),
                                  dynamics=True, elbow=self._elbow_on)
+            k = with_base_motion(k, self._base_torque, context)
             X_WT = np.concatenate([quaternion_from_rotation_matrix(k.R_WT), k.p_WT])
             p = self._params
             elbow = ((k.J_elbow, k.p_elbow, self._p_elbow_nominal, p.elbow_stiffness,

@@ -8,7 +8,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from .robot_model import RobotModel
+from .robot_model import RobotModel, with_base_motion
 
 __all__ = ["MomentumObserver", "MomentumObserver_", "MomentumObserverParams",
            "observer_initial_state", "observer_step"]
@@ -82,6 +82,7 @@ def MomentumObserver_(T):
             - estimated_state
             - actuation
             - payload_kg (optional)
+            - base_motion_torque (optional)
             output_ports:
             - external_torque
 
@@ -110,7 +111,9 @@ def MomentumObserver_(T):
 
         The model includes the payload at the TCP: the ``payload_kg`` input when it is
         connected (the grasped bottle's mass), else ``params.payload_kg``, so a held object
-        does not read as an external torque.
+        does not read as an external torque; ``base_motion_torque`` (when connected) is
+        added to g(q): the arm's model on a moving base
+        (:class:`~assistive_drake.base.BaseMotionTorque`).
         """
 
         def _construct(self, controller_plant: MultibodyPlant, params=None, converter=None):
@@ -124,6 +127,7 @@ def MomentumObserver_(T):
             self._state = self.DeclareVectorInputPort(name="estimated_state", size=2 * n)
             self._actuation = self.DeclareVectorInputPort(name="actuation", size=n)
             self._payload = self.DeclareVectorInputPort(name="payload_kg", size=1)
+            self._base_torque = self.DeclareVectorInputPort(name="base_motion_torque", size=n)
             # [s; r; started]: one group (Linearize needs that).
             self._index = self.DeclareDiscreteState(num_state_variables=2 * n + 1)
             self._external = self.DeclareVectorOutputPort(
@@ -145,6 +149,9 @@ def MomentumObserver_(T):
         def get_input_port_payload_kg(self):
             return self._payload
 
+        def get_input_port_base_motion_torque(self):
+            return self._base_torque
+
         def get_output_port_external_torque(self):
             return self._external
 
@@ -158,9 +165,9 @@ def MomentumObserver_(T):
             return self._params.payload_kg
 
         def _kinematics(self, context, mass_rate):
-            return self._robot.kinematics(self._state.Eval(context),
-                                          self._payload_mass(context), dynamics=True,
-                                          mass_rate=mass_rate)
+            return with_base_motion(self._robot.kinematics(
+                self._state.Eval(context), self._payload_mass(context), dynamics=True,
+                mass_rate=mass_rate), self._base_torque, context)
 
         def _initialize(self, context, discrete_state):
             k = self._kinematics(context, mass_rate=False)

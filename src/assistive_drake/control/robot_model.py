@@ -22,7 +22,7 @@ from pydrake.multibody.tree import JacobianWrtVariable
 __all__ = ["RobotModel", "RobotKinematics", "pose_vector", "pose_from_vector",
            "quaternion_error", "quaternion_exp", "quaternion_from_rotation_matrix",
            "quaternion_multiply", "rotation_vector", "rotation_error", "scalar_value",
-           "scalar_values"]
+           "scalar_values", "with_base_motion"]
 
 
 def pose_vector(X) -> np.ndarray:
@@ -308,3 +308,12 @@ class RobotModel:
         if mass_rate:
             Mdot_v = self.mass_matrix_rate_times_v(q, v, M)
         return RobotKinematics(q, v, R_WT, p_WT, J, M, M_inv, g, Cv, Mdot_v, J_e, p_e)
+
+
+def with_base_motion(k: RobotKinematics, port, context) -> RobotKinematics:
+    """``k`` with the torque on an optional ``base_motion_torque`` input port added to g(q)
+    (the arm's model on a moving base: :class:`~assistive_drake.base.BaseMotionTorque`);
+    ``k`` itself while the port is not connected."""
+    if not port.HasValue(context):
+        return k
+    return k._replace(g=k.g + port.Eval(context))

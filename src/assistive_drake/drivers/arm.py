@@ -10,6 +10,7 @@ import typing
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 
+from ..base import BaseMotionTorque
 from ..control import (ArmControlKernel, ArmControlKernelParams,
                        CartesianImpedanceController, CollisionDetector, DesiredPoseIntegrator,
                        JointHoldController, MomentumObserver, TcpKinematics,
@@ -78,6 +79,8 @@ def add_arm_driver(builder: DiagramBuilder, station, config: ArmDriver) -> Drive
         else:
             ports = wire_control_kernel(builder, robot, state, actuation, applied, q0,
                                         params).ports()
+        if _rides_on_base(station):
+            _add_base_motion(builder, station, ports, params.integrator.period)
     else:
         n = robot.num_positions()
         if len(config.hold.damping) != n:
@@ -99,6 +102,37 @@ def add_arm_driver(builder: DiagramBuilder, station, config: ArmDriver) -> Drive
     ports.outputs["state"] = state
     ports.systems["controller_plant"] = robot
     return ports
+
+
+def _rides_on_base(station) -> bool:
+    """Whether the arm is mounted on the station's mobile base (the kernel's world is then
+    the base's frame, which accelerates and turns)."""
+    from ..station import _root_weld
+    base = station.roles.get("base")
+    return base is not None and _root_weld(station.plant, station.arm).parent_body(
+    ).model_instance() == base
+
+
+def _add_base_motion(builder, station, ports: DriverPorts, period: float) -> None:
+    """The arm's model on the moving base: :class:`BaseMotionTorque` into the kernel's
+    impedance and observer (one system or two), the payload input to it as well."""
+    from ..station import make_robot_plant
+    plant = station.plant
+    torque = builder.AddNamedSystem("base_motion_torque", BaseMotionTorque(
+        make_robot_plant(station, hand_joints=False, payload_frame="tcp", planar_base=True),
+        period))
+    builder.Connect(plant.get_state_output_port(station.arm),
+                    torque.get_input_port_arm_state())
+    builder.Connect(plant.get_state_output_port(station.roles["base"]),
+                    torque.get_input_port_base_state())
+    for system in ports.systems.values():
+        if system.HasInputPort("base_motion_torque"):
+            builder.Connect(torque.get_output_port_torque(),
+                            system.GetInputPort("base_motion_torque"))
+    payload = ports.inputs["payload_kg"]
+    ports.inputs["payload_kg"] = (payload if isinstance(payload, list) else [payload]) + [
+        torque.get_input_port_payload_kg()]
+    ports.systems["base_motion_torque"] = torque
 
 
 def _add_fused_kernel(builder, robot, state, actuation, applied, q0, params) -> DriverPorts:

@@ -17,7 +17,9 @@ camera; around it::
 The control kernel's world is the base's frame: the arm's controller plant is mounted where
 the arm is at t = 0 (the base at the origin), and the base only moves in the plane, so gravity
 is the same; the arm servo therefore works in base coordinates (the hand goal comes from the
-camera on the same base). The arm holds its pose relative to the base while the base drives.
+camera on the same base). The arm holds its pose relative to the base while the base drives;
+the kernel's model includes the base's motion (the station's ``base_motion_torque``), so it
+runs with the detector's default contact thresholds.
 The sequencer's stages are a skill library (``planner.skills``, default the shipped
 ``fetch``); the goals they servo to come from ``planner.sequencer``'s geometry.
 """
@@ -166,6 +168,8 @@ def true_goals(built: BuiltDiagram, x_bottle: np.ndarray):
 
 def _metrics(built: BuiltDiagram):
     seq = built.part("fetch_sequencer")
+    threshold = np.asarray(built.scenario.drivers.arm.kernel.detector.contact_threshold)
+    driving = [1 + i for i, s in enumerate(seq.library.skills) if s.servo == "base"]
 
     def metrics(initial: Context, final: Context) -> dict:
         log = built.logs.read(final)
@@ -197,6 +201,14 @@ def _metrics(built: BuiltDiagram):
             out["task_time_s"] = times["done"] - times["trigger"]
             out["completed_at_s"] = times["done"]
         out["grasp_state"] = int(round(log.at(final.get_time())["grasp_state"][0]))
+        # The kernel's observer while the base turns and brakes under the arm: its model
+        # includes the base's motion, so nothing reads as a contact.
+        ratio = np.max(np.abs(log.trace("external_torque")) / threshold[:, None], axis=0)
+        moving = np.isin(log.trace("mode")[0], driving)
+        out["arm_contact_detected"] = bool(np.any(log.trace("collision")[0] >= 1))
+        out["peak_external_torque_ratio"] = float(ratio.max()) if ratio.size else 0.0
+        out["peak_external_torque_ratio_base_moving"] = (
+            float(ratio[moving].max()) if moving.any() else 0.0)
         vvs = built.part("vvs_logs").read(final).trace("vvs_valid")[0]
         out["vvs_valid_fraction"] = float(np.mean(vvs)) if vvs.size else 0.0
         out["transitions"] = [f"{t:.2f} s {m} ({c})" for t, m, c in seq.transitions(context)]
@@ -300,7 +312,9 @@ def build(scenario: FetchScenario, meshcat: Meshcat | None = None) -> BuiltDiagr
         "base": station.output("base.X_WB"), "bottle": bottle_truth.get_output_port_X_WF(),
         "tcp": tcp_truth.get_output_port_X_WF(), "mode": sequencer.get_output_port_mode(),
         "arm_error": arm_servo.get_output_port_error(),
-        "grasp_state": station.output("hand.grasp_state")}, scenario.log_period)
+        "grasp_state": station.output("hand.grasp_state"),
+        "external_torque": station.output("arm.external_torque"),
+        "collision": station.output("arm.collision")}, scenario.log_period)
     vvs_logs = add_logs(builder, {"vvs_valid": vvs.get_output_port_valid()},
                         perception.vvs.period)
     built = finish(builder, station, meshcat=meshcat, logs=logs, parts={
