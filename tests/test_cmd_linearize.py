@@ -2,6 +2,7 @@
 subsystem with its inputs fixed, the errors, the pole table and map, and ``reach`` at rest
 against the control kernel's own closed-loop linearisation."""
 
+import dataclasses
 import sys
 import types
 from pathlib import Path
@@ -282,9 +283,9 @@ def _reach_at_rest():
     from assistive_drake.build import build_diagram
     from assistive_drake.scenario import load_scenario
     scenario = load_scenario("reach")
-    for segment in scenario.profile:  # at rest: no commanded motion
-        segment.velocity = [0.0] * 3
-        segment.angular_velocity = [0.0] * 3
+    scenario = dataclasses.replace(scenario, profile=[  # at rest: no commanded motion
+        dataclasses.replace(segment, velocity=[0.0] * 3, angular_velocity=[0.0] * 3)
+        for segment in scenario.profile])
     return scenario, build_diagram(scenario)
 
 

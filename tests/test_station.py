@@ -132,11 +132,7 @@ def test_state_permutation(station):
 @pytest.mark.parametrize("fill", ["empty", "half", "full"])
 def test_bottle_fill_sets_mass(station, fill):
     ctx = station.plant.CreateDefaultContext()
-    station.scenario.bottle.fill, saved = fill, station.scenario.bottle.fill
-    try:
-        station.set_default_parameters(ctx)
-    finally:
-        station.scenario.bottle.fill = saved
+    station.set_default_parameters(ctx, fill)
     body = station.plant.GetBodyByName("bottle_link")
     assert body.get_mass(ctx) == pytest.approx(BOTTLE_FILL_MASS_KG[fill])
     M = bottle_spatial_inertia(fill)

@@ -33,7 +33,7 @@ __all__ = ["AssistedTaskScenario", "PlannerConfig", "TaskConfig", "TaskPerceptio
            "build_task"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class PlannerConfig:
     assistance: bool = True
     """False: the trigger only toggles the hand (the ``manual`` library); no automatic lift,
@@ -48,7 +48,7 @@ class PlannerConfig:
         return self.skills or ("assisted" if self.assistance else "manual")
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class TaskConfig:
     object: str = "bottle"
     """The model instance to grasp (it has a ``center`` frame: the grasp point)."""
@@ -68,7 +68,7 @@ class TaskConfig:
     """The run ends this long after the last sub-goal began (0: run the full duration)."""
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class TaskPerception:
     face_tracker: bool = False
     """The mouth comes from the stereo face tracker (cameras in ``drivers.cameras``), and its
@@ -79,7 +79,7 @@ class TaskPerception:
     Ignored for the rigid user."""
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class AssistedTaskScenario(Scenario):
     hmi: HmiConfig = dataclasses.field(default_factory=HmiConfig)
     planner: PlannerConfig = dataclasses.field(default_factory=PlannerConfig)

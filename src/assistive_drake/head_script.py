@@ -21,7 +21,7 @@ __all__ = ["HeadScript", "HeadWaypoint", "add_head_script", "head_trajectory",
            "scripted_sudden_onset"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class HeadWaypoint:
     t: float = 0.0
     """Time of the waypoint, s (the head moves linearly between waypoints)."""
@@ -29,7 +29,7 @@ class HeadWaypoint:
     """Head slides (x, y, z) of the seat frame, m: +x moves the head toward the arm."""
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class HeadScript:
     """The user's scripted head motion."""
     model_instance: str = "seated_user"

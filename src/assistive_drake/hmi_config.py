@@ -18,7 +18,7 @@ from .validation import ScenarioError, check_number
 __all__ = ["HmiConfig", "IdealHmi", "ParticipantHmi", "ScriptedHmi", "ScriptedHmiEntry"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class ParticipantHmi:
     decoder: str = ""
     """The decoder file (``assistive-drake calibrate``), a path relative to the scenario file
@@ -32,7 +32,7 @@ class ParticipantHmi:
     again after this long; 0: never); None: the participant's own."""
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class IdealHmi:
     """The simulated participant's intention itself, without neurons or decoder: an ideal
     HMI that commands exactly what the participant means (the scripted reference of a
@@ -42,20 +42,20 @@ class IdealHmi:
     """Velocity components passed on: 2 (x, y) or 3."""
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class ScriptedHmiEntry:
     t: float = 0.0
     velocity: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0])
     trigger: bool = False
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class ScriptedHmi:
     entries: typing.List[ScriptedHmiEntry] = dataclasses.field(default_factory=list)
     bin_s: float = 0.02
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class HmiConfig:
     participant: typing.Optional[ParticipantHmi] = None
     ideal: typing.Optional[IdealHmi] = None

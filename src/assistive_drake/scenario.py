@@ -2,9 +2,10 @@
 
 A scenario says which models make up the scene (Drake model directives), how the plant is
 configured, the parameters of every system, and how long to simulate and what to record.
-Files are read with :func:`pydrake.common.yaml.yaml_load_typed` after a validation pass that
-turns every mistake (unknown key, wrong type, missing model file, bad number) into a one-line
-:class:`ScenarioError` naming the file, the key and what was expected.
+Files are built into frozen dataclasses by :func:`~assistive_drake.typed_yaml.load_typed`
+after a validation pass that turns every mistake (unknown key, wrong type, missing model file,
+bad number) into a one-line :class:`ScenarioError` naming the file, the key and what was
+expected. A loaded scenario is never changed: derive another with ``dataclasses.replace``.
 """
 
 
@@ -14,12 +15,13 @@ import typing
 from pathlib import Path
 
 import numpy as np
-from pydrake.common.yaml import yaml_dump, yaml_load, yaml_load_typed
+from pydrake.common.yaml import yaml_load
 from pydrake.multibody.parsing import ModelDirective, PackageMap
 from pydrake.multibody.plant import MultibodyPlantConfig
 
 from .drivers import Drivers
 from .resources import diagrams_dir, package_xml
+from .typed_yaml import load_typed
 from .validation import ScenarioError, check_choice, check_number, check_schema
 
 __all__ = [
@@ -31,7 +33,7 @@ __all__ = [
 BOTTLE_FILL_MASS_KG = {"empty": 0.05, "half": 0.30, "full": 0.55}
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class SimulationConfig:
     duration: float = 10.0
     """Simulated time in seconds."""
@@ -41,7 +43,7 @@ class SimulationConfig:
     """0 runs as fast as possible; 1 paces the simulation to wall-clock time."""
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class RecordingConfig:
     html: bool = True
     """Record the run in Meshcat and write it as a self-contained HTML replay."""
@@ -49,7 +51,7 @@ class RecordingConfig:
     """Seconds between recorded animation frames."""
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class BottleConfig:
     model_instance: str = "bottle"
     """Name of the bottle's model instance in the directives."""
@@ -63,7 +65,7 @@ def _default_plant_config() -> MultibodyPlantConfig:
         contact_model="hydroelastic_with_fallback")
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class Scenario:
     name: str = ""
     """Defaults to the file's stem (``drinking`` for ``drinking.scenario.yaml``)."""
@@ -167,8 +169,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     """
     path = scenario_path(name_or_path)
     where = str(path)
-    raw, merged = _read_raw(path)
-    text = yaml_dump(raw) if merged else path.read_text()
+    raw, _ = _read_raw(path)
     if "source" in raw:
         raise ScenarioError(f"{where}: source: set by load_scenario, not allowed in the file")
     if "diagram" not in raw:
@@ -182,12 +183,12 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     schema = module.SCHEMA
     check_schema(schema, raw, where, path="")
     try:
-        scenario = yaml_load_typed(schema=schema, data=text)
+        scenario = load_typed(schema, raw)
     except Exception as e:
         raise ScenarioError(f"{where}: {' '.join(str(e).split())}") from None
-    scenario.source = where
-    if not scenario.name:
-        scenario.name = path.name[:-len(_SUFFIX)] if path.name.endswith(_SUFFIX) else path.stem
+    name = scenario.name or (path.name[:-len(_SUFFIX)] if path.name.endswith(_SUFFIX)
+                             else path.stem)
+    scenario = dataclasses.replace(scenario, source=where, name=name)
     _check_values(scenario, where)
     check = getattr(module, "check", None)
     if check is not None:

@@ -57,14 +57,16 @@ class Station:
     roles: dict = dataclasses.field(default_factory=dict)
     """role (``arm``, ``hand``, ``gripper``, ``base``) → its model instance."""
 
-    def set_default_parameters(self, plant_context: Context) -> None:
-        """Applies what the scenario sets at run time (the bottle's fill) to a context."""
+    def set_default_parameters(self, plant_context: Context, fill: str | None = None) -> None:
+        """Applies what the scenario sets at run time to a plant context: the bottle's fill
+        (``fill``: another of ``empty``, ``half``, ``full`` for this context; default the
+        scenario's). A context parameter: the scenario is not changed."""
         if self.bottle is None:
             return
         (body_index,) = self.plant.GetBodyIndices(self.bottle)
         body = self.plant.get_body(body_index)
         body.SetSpatialInertiaInBodyFrame(
-            plant_context, bottle_spatial_inertia(self.scenario.bottle.fill))
+            plant_context, bottle_spatial_inertia(fill or self.scenario.bottle.fill))
 
     def input(self, name: str) -> InputPort:
         """The station's exported input port ``name`` (e.g. ``arm.V_WT_commanded``)."""

@@ -36,7 +36,7 @@ KEYS = ("success", "task_complete", "task_time_s", "phase_times_s", "assistive_f
         "max_wall_penetration_m", "sim_time_s")
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class StudyGrid:
     """The conditions; a study runs every combination of the non-empty lists."""
     assistance: typing.List[bool] = dataclasses.field(default_factory=lambda: [True])
@@ -52,7 +52,7 @@ class StudyGrid:
     """How late the participant sees the hand, s (empty: the participant's own)."""
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class Study:
     description: str = ""
     scenario: str = "drinking"
@@ -126,7 +126,9 @@ def study_path(name_or_path: str) -> Path:
 
 def load_study(name_or_path: str) -> Study:
     """A study file, checked (one-line :class:`ScenarioError` for any mistake)."""
-    from pydrake.common.yaml import yaml_load, yaml_load_typed
+    from pydrake.common.yaml import yaml_load
+
+    from .typed_yaml import load_typed
     path = study_path(name_or_path)
     where, text = str(path), path.read_text()
     try:
@@ -139,9 +141,8 @@ def load_study(name_or_path: str) -> Study:
         if key in raw:
             raise ScenarioError(f"{where}: {key}: set by load_study, not allowed in the file")
     check_schema(Study, raw, where, path="")
-    study = yaml_load_typed(schema=Study, data=text)
-    study.source = where
-    study.name = path.name.removesuffix(_SUFFIX).removesuffix(".yaml")
+    study = dataclasses.replace(load_typed(Study, raw), source=where,
+                                name=path.name.removesuffix(_SUFFIX).removesuffix(".yaml"))
     study.check(where)
     scenario = _scenario_source(study)
     from .scenario import load_scenario

@@ -15,6 +15,7 @@ from assistive_drake.control import (ArmControlKernel, ArmControlKernel_,
                                      MomentumObserverParams)
 from assistive_drake.control import kernel_jit
 from assistive_drake.control.robot_model import pose_vector
+from assistive_drake.typed_yaml import replace_nested
 
 from kernel_fixtures import (REST_Q, FusedKernel, ModularKernel, kernel_rig,
                              live_robot_plant, rest_context, robot_plant, tcp_pose)
@@ -38,13 +39,12 @@ def params(plant):
     """Walls close around the rest pose (a table 1 cm above the TCP, a head sphere 2 cm
     into it), so random states around it penetrate some of them."""
     p = tcp_pose(plant, REST_Q)[0].translation()
-    params = ArmControlKernelParams()
-    params.walls.box_min = list(p + [-0.05, -0.3, -0.5])
-    params.walls.box_max = list(p + [0.3, 0.04, 0.5])
-    params.walls.table_z = float(p[2] + 0.01)
-    params.walls.head_center = list(p + [0.0, 0.0, 0.16])
-    params.walls.head_radius = 0.18
-    return params
+    return replace_nested(ArmControlKernelParams(), {
+        "walls.box_min": list(p + [-0.05, -0.3, -0.5]),
+        "walls.box_max": list(p + [0.3, 0.04, 0.5]),
+        "walls.table_z": float(p[2] + 0.01),
+        "walls.head_center": list(p + [0.0, 0.0, 0.16]),
+        "walls.head_radius": 0.18})
 
 
 def test_ports_and_accessors(plant, params):

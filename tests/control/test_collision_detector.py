@@ -10,6 +10,7 @@ from assistive_drake.control import (ArmControlKernelParams, CollisionDetector,
                                      CollisionDetector_, CollisionDetectorParams,
                                      VelocityProfileSource)
 from assistive_drake.validation import ScenarioError
+from assistive_drake.typed_yaml import replace_nested
 
 from kernel_fixtures import REST_Q, kernel_rig, rest_context, robot_plant
 
@@ -94,8 +95,7 @@ def test_bad_params(plant):
 @pytest.mark.slow
 def test_no_false_detection_in_free_motion_at_0_3_m_per_s():
     """10 s of back-and-forth TCP motion at 0.3 m/s along x, y and z, nothing touching."""
-    params = ArmControlKernelParams()
-    params.integrator.speed_limit = 0.3
+    params = replace_nested(ArmControlKernelParams(), {"integrator.speed_limit": 0.3})
     directions = [np.eye(3)[i] * s for i in (0, 1, 2) for s in (1.0, -1.0)]
     times, velocities = [], []
     t = 0.0

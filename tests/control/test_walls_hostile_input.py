@@ -14,6 +14,7 @@ from pydrake.systems.framework import LeafSystem
 
 from assistive_drake.control import ArmControlKernelParams
 from assistive_drake.control.virtual_environment import walls_from_params
+from assistive_drake.typed_yaml import replace_nested
 
 from kernel_fixtures import REST_Q, kernel_rig, robot_plant, tcp_pose
 
@@ -37,13 +38,12 @@ class Replay(LeafSystem):
 
 def _tight_walls():
     p = tcp_pose(robot_plant(), REST_Q)[0].translation()
-    params = ArmControlKernelParams()
-    params.walls.box_min = list(p + [-0.03, -0.03, -0.5])
-    params.walls.box_max = list(p + [0.03, 0.5, 0.03])
-    params.walls.table_z = float(p[2] - 0.03)
-    params.walls.head_center = list(p + [0.0, 0.23, 0.0])  # sphere surface 3 cm away
-    params.walls.head_radius = 0.20
-    return params
+    return replace_nested(ArmControlKernelParams(), {
+        "walls.box_min": list(p + [-0.03, -0.03, -0.5]),
+        "walls.box_max": list(p + [0.03, 0.5, 0.03]),
+        "walls.table_z": float(p[2] - 0.03),
+        "walls.head_center": list(p + [0.0, 0.23, 0.0]),  # sphere surface 3 cm away
+        "walls.head_radius": 0.20})
 
 
 @pytest.fixture(scope="module")

@@ -10,7 +10,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 from assistive_drake.base import DiffDriveParams
 from assistive_drake.drivers import BaseDriver, Drivers
-from assistive_drake.scenario import Scenario, ScenarioError
+from assistive_drake.scenario import BottleConfig, Scenario, ScenarioError
 from assistive_drake.station import add_station, make_station
 
 BASE_URL = "package://assistive_drake/mobile_base_planar.sdf"
@@ -23,8 +23,8 @@ def base_scenario(driver=None, url=BASE_URL, root="odom") -> Scenario:
                   ModelDirective(add_weld=AddWeld(parent="world",
                                                   child=f"mobile_base::{root}"))]
     scenario = Scenario(name="base", directives=directives, source="base.scenario.yaml",
-                        drivers=Drivers(base=driver or BaseDriver(diff_drive=PARAMS)))
-    scenario.bottle.model_instance = ""
+                        drivers=Drivers(base=driver or BaseDriver(diff_drive=PARAMS)),
+                        bottle=BottleConfig(model_instance=""))
     return scenario
 
 

@@ -11,7 +11,7 @@ from pydrake.systems.sensors import ImageDepth32F, ImageRgba8U, RgbdSensorDiscre
 
 from assistive_drake.drivers import CameraDriver, Drivers
 from assistive_drake.perception import StereoFaceTracker
-from assistive_drake.scenario import Scenario, ScenarioError
+from assistive_drake.scenario import BottleConfig, Scenario, ScenarioError
 from assistive_drake.station import make_station
 
 SMALL = dict(width=64, height=48, fov_y_deg=40.0)
@@ -28,8 +28,8 @@ def scenario_with(cameras: dict) -> Scenario:
                       name="mobile_base", file="package://assistive_drake/mobile_base_planar.sdf")),
                   ModelDirective(add_weld=AddWeld(parent="world", child="mobile_base::odom"))]
     scenario = Scenario(name="cameras", directives=directives, source="cameras.scenario.yaml",
-                        drivers=Drivers(cameras=cameras))
-    scenario.bottle.model_instance = ""
+                        drivers=Drivers(cameras=cameras),
+                        bottle=BottleConfig(model_instance=""))
     scenario.drivers.check(scenario.source)
     return scenario
 

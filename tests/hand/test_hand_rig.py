@@ -1,6 +1,7 @@
 """The hand rig of the hand tests: hand5 on a fixed mount, a fixed 7.2 cm bottle, and the
 station's hand cascade driver (driver, cascade, drive, torque sensor, grasp check)."""
 
+import dataclasses
 import numpy as np
 import pytest
 from pydrake.common.yaml import yaml_load_typed
@@ -67,8 +68,8 @@ def hand_scenario(bottle_offset=None, contact_model="point", cascade=None,
                             cascade=cascade or HandCascadeParams())),
                         bottle=BottleConfig(model_instance="bottle" if bottle_offset is not None
                                             else "no_bottle"))
-    scenario.simulation.seed = seed
-    return scenario
+    return dataclasses.replace(scenario, simulation=dataclasses.replace(scenario.simulation,
+                                                                         seed=seed))
 
 
 def hand_rig(bottle_offset=None, command=(HandMode.GRASP, 2.0), cascade=None, seed=0):

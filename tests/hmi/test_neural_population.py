@@ -1,5 +1,6 @@
 """NeuralPopulation: cosine tuning, Poisson counts from the seeded per-bin generator."""
 
+import dataclasses
 import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
@@ -32,7 +33,7 @@ def test_tuning_follows_the_params():
     assert np.all(np.abs(t.grasp_hz[:15]) >= 5.0) and np.all(t.grasp_hz[15:] == 0.0)
     # Same seed, same neurons; another seed, other neurons.
     np.testing.assert_array_equal(sample_tuning(p).tuning_hz, t.tuning_hz)
-    p.seed = 1
+    p = dataclasses.replace(p, seed=1)
     assert not np.allclose(sample_tuning(p).tuning_hz, t.tuning_hz)
 
 
@@ -113,8 +114,7 @@ def test_drift_moves_the_tuning():
     ("session", 1.5, "session"),
 ])
 def test_bad_params_are_one_line_errors(field, value, fragment):
-    p = NeuralPopulationParams()
-    setattr(p, field, value)
+    p = dataclasses.replace(NeuralPopulationParams(), **{field: value})
     with pytest.raises(ValueError, match=fragment) as info:
         NeuralPopulation(p)
     assert "\n" not in str(info.value)

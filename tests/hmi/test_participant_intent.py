@@ -1,5 +1,7 @@
 """ParticipantIntent: goal-directed velocity from the delayed view, cued triggers."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
@@ -204,7 +206,6 @@ def test_no_retry_at_the_goal_while_moving_or_when_off():
                                          ("retry_after_s", -1.0), ("retry_progress_m", 0.0),
                                          ("retry_back_s", float("nan"))])
 def test_bad_params(field, value):
-    p = ParticipantParams()
-    setattr(p, field, value)
+    p = dataclasses.replace(ParticipantParams(), **{field: value})
     with pytest.raises(ValueError, match=field):
         ParticipantIntent(p)

@@ -7,6 +7,7 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from assistive_drake.hmi import (NeuralPopulationParams, SimulatedParticipant,
                                  SimulatedParticipantParams)
+from assistive_drake.typed_yaml import replace_nested
 
 
 def test_ports_and_parts():
@@ -52,8 +53,7 @@ def test_counts_encode_the_intention_one_bin_later():
 
 
 def test_mismatched_bins_are_an_error():
-    params = SimulatedParticipantParams()
-    params.population.bin_s = 0.05
+    params = replace_nested(SimulatedParticipantParams(), {"population.bin_s": 0.05})
     try:
         SimulatedParticipant(params)
     except ValueError as e:

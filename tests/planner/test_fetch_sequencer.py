@@ -4,6 +4,7 @@ the failure stage, a stage added by editing the library file, the libraries it r
 hostile input; all its memory is in the context (a second simulation of the same diagram
 records the same transitions)."""
 
+import dataclasses
 import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RotationMatrix
@@ -187,7 +188,9 @@ def test_an_invalid_grasp_goes_to_the_failure_stage():
 
 def test_an_exit_to_free_waits_for_the_trigger_again():
     library = load_library("fetch")
-    library.skills[3].exits[1].next = FREE  # an invalid grasp: start over
+    grasp = library.skills[3]  # an invalid grasp: start over
+    library.skills[3] = dataclasses.replace(grasp, exits=[
+        grasp.exits[0], dataclasses.replace(grasp.exits[1], next=FREE)])
     run = Run(library)
     run.to_approach()
     run.until("arm_approach", **AT_GOAL, arm_done=[1.0])
@@ -244,14 +247,19 @@ def _refused(change):
     return message
 
 
+def _set(skills, i, name, value):
+    """Skill ``i`` with ``name`` = ``value`` (skills are frozen; the list is not)."""
+    skills[i] = dataclasses.replace(skills[i], **{name: value})
+
+
 @pytest.mark.parametrize("change, message", [
-    (lambda s: setattr(s[0], "velocity", [0.1, 0.0, 0.0]),
+    (lambda s: _set(s, 0, "velocity", [0.1, 0.0, 0.0]),
      "skills[0] (base_servo).velocity: not supported by FetchSequencer (got [0.1, 0.0, 0.0])"),
-    (lambda s: setattr(s[3], "orientation", "tilt"),
+    (lambda s: _set(s, 3, "orientation", "tilt"),
      "skills[3] (grasp).orientation: not supported by FetchSequencer (got 'tilt')"),
-    (lambda s: setattr(s[3], "payload", "set"),
+    (lambda s: _set(s, 3, "payload", "set"),
      "skills[3] (grasp).payload: not supported by FetchSequencer (got 'set')"),
-    (lambda s: setattr(s[0], "when", SkillWhen(near="object")),
+    (lambda s: _set(s, 0, "when", SkillWhen(near="object")),
      "skills[0] (base_servo).when.near: not supported by FetchSequencer (got 'object')"),
     (lambda s: s[3].exits.insert(0, SkillExit("contact", "failed")),
      "skills[3] (grasp).exits[0].condition: not supported by FetchSequencer (got 'contact')"),
@@ -261,7 +269,7 @@ def _refused(change):
     (lambda s: s.append(Skill(name=WAIT, exits=[SkillExit("timeout", "done")])),
      f"skills[6] ({WAIT}).name: expected a name other than the waiting mode's"),
     # The library's own checks.
-    (lambda s: setattr(s[3], "exits", [SkillExit("arm_done", "done")]),
+    (lambda s: _set(s, 3, "exits", [SkillExit("arm_done", "done")]),
      "skills[3] (grasp).exits[0].condition: arm_done needs servo: arm"),
 ])
 def test_it_refuses_what_it_cannot_run(change, message):
@@ -284,8 +292,9 @@ def test_hostile_vision_does_not_move_the_goal():
 
 def test_an_arm_stage_without_an_object_estimate_keeps_the_arm_still():
     library = load_library("fetch")
-    library.skills[0].when = None
-    library.skills[1].when = SkillWhen()  # the arm first: nothing seen yet
+    library.skills[0] = dataclasses.replace(library.skills[0], when=None)
+    library.skills[1] = dataclasses.replace(library.skills[1], when=SkillWhen())  # the arm
+    # first: nothing seen yet
     run = Run(library)
     run.step(1, trigger=[1.0], vvs_valid=[0.0])
     assert run.mode == "arm_pregrasp"

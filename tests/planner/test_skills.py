@@ -5,6 +5,7 @@ unknown library name); a runner refuses what it cannot run (the assistive planne
 exits, final skills)."""
 
 import copy
+from dataclasses import replace
 
 import pytest
 
@@ -21,6 +22,12 @@ def raises(match, fn, *args, **kwargs):
     message = str(info.value)
     assert "\n" not in message, message
     return message
+
+
+def exit_changed(skill, i, **changes):
+    """``skill`` with its exit ``i`` changed (skills and exits are frozen)."""
+    return replace(skill, exits=[replace(e, **changes) if j == i else e
+                                 for j, e in enumerate(skill.exits)])
 
 
 def small_library():
@@ -72,7 +79,7 @@ def test_causes():
 
 def test_an_exit_to_an_unknown_skill():
     library = small_library()
-    library.skills[0].exits[0].next = "crry"
+    library.skills[0] = exit_changed(library.skills[0], 0, next="crry")
     message = raises(r"no skill named 'crry'", library.check, "lib.yaml")
     assert message == ("lib.yaml: skills[0] (grab).exits[0].next: no skill named 'crry' "
                        "(skills: carry, grab, free)")
@@ -86,20 +93,20 @@ def test_repeated_names():
     library.skills.append(copy.deepcopy(library.skills[1]))
     assert raises("repeat", library.check, "lib.yaml") == \
         "lib.yaml: skills: skill names repeat: carry"
-    library.skills[2].name = FREE
+    library.skills[2] = replace(library.skills[2], name=FREE)
     raises(r"skills\[2\] \(free\)\.name: expected a skill name other than 'free'",
            library.check, "lib.yaml")
-    library.skills[2].name = ""
+    library.skills[2] = replace(library.skills[2], name="")
     raises(r"skills\[2\] \(\?\)\.name", library.check, "lib.yaml")
     for mode in ("MOVE", "MOVE_WITH_OBJECT"):  # a free mode's name would alias that mode
-        library.skills[2].name = mode
+        library.skills[2] = replace(library.skills[2], name=mode)
         raises(rf"skills\[2\] \({mode}\)\.name: expected a skill name other than",
                library.check, "lib.yaml")
 
 
 def test_a_bad_condition():
     library = small_library()
-    library.skills[1].exits[0].condition = "arrived"
+    library.skills[1] = exit_changed(library.skills[1], 0, condition="arrived")
     message = raises(r"skills\[1\] \(carry\)\.exits\[0\]\.condition: expected one of",
                      library.check, "lib.yaml")
     assert message.endswith("got 'arrived'")
@@ -109,48 +116,48 @@ def test_a_bad_condition():
 
 def test_no_skill_a_trigger_could_start():
     library = small_library()
-    library.skills[0].when = None
+    library.skills[0] = replace(library.skills[0], when=None)
     raises(r"^lib\.yaml: skills: no skill has a 'when'", library.check, "lib.yaml")
     raises("expected at least one skill", SkillLibrary().check, "lib.yaml")
 
 
 @pytest.mark.parametrize("change, match", [
-    (lambda s: setattr(s, "exits", []), r"\(carry\)\.exits: a skill needs at least one exit"),
-    (lambda s: setattr(s, "velocity", [0.0, 0.0]), r"velocity and tilt_axis need 3 numbers"),
-    (lambda s: setattr(s, "velocity", [0.0, 0.0, 1.0]), r"\.velocity\[2\]: expected"),
-    (lambda s: setattr(s, "frame", "base"), r"\.frame: expected one of world, tcp"),
-    (lambda s: setattr(s, "hand", "close"), r"\.hand: expected one of keep, open, grasp"),
-    (lambda s: setattr(s, "payload", "add"), r"\.payload: expected one of keep, set, clear"),
-    (lambda s: setattr(s, "orientation", "level"), r"\.orientation: expected one of"),
-    (lambda s: (setattr(s, "orientation", "tilt"), setattr(s, "tilt_axis", [0, 0, 0])),
+    (lambda s: replace(s, exits=[]), r"\(carry\)\.exits: a skill needs at least one exit"),
+    (lambda s: replace(s, velocity=[0.0, 0.0]), r"velocity and tilt_axis need 3 numbers"),
+    (lambda s: replace(s, velocity=[0.0, 0.0, 1.0]), r"\.velocity\[2\]: expected"),
+    (lambda s: replace(s, frame="base"), r"\.frame: expected one of world, tcp"),
+    (lambda s: replace(s, hand="close"), r"\.hand: expected one of keep, open, grasp"),
+    (lambda s: replace(s, payload="add"), r"\.payload: expected one of keep, set, clear"),
+    (lambda s: replace(s, orientation="level"), r"\.orientation: expected one of"),
+    (lambda s: replace(s, orientation="tilt", tilt_axis=[0, 0, 0]),
      r"\.tilt_axis: expected a non-zero axis"),
-    (lambda s: setattr(s, "tilt_deg", 200.0), r"\.tilt_deg: expected"),
-    (lambda s: setattr(s, "distance", -0.1), r"\.distance: expected"),
-    (lambda s: setattr(s, "when", SkillWhen(near="table")), r"\.when\.near: expected one of"),
-    (lambda s: setattr(s, "when", SkillWhen(radius=0.0)), r"\.when\.radius: expected"),
-    (lambda s: setattr(s.exits[1], "after_s", float("nan")), r"\.exits\[1\]\.after_s"),
-    (lambda s: setattr(s.exits[1], "held_s", -1.0), r"\.exits\[1\]\.held_s: expected"),
-    (lambda s: setattr(s, "servo", "wheels"), r"\.servo: expected one of none, base, arm"),
-    (lambda s: setattr(s, "standoff_m", 0.1), r"\(carry\)\.standoff_m: only for servo: arm"),
-    (lambda s: (setattr(s, "servo", "arm"), setattr(s, "lift_m", 0.9)), r"\.lift_m: expected"),
-    (lambda s: setattr(s.exits[0], "condition", "base_done"),
+    (lambda s: replace(s, tilt_deg=200.0), r"\.tilt_deg: expected"),
+    (lambda s: replace(s, distance=-0.1), r"\.distance: expected"),
+    (lambda s: replace(s, when=SkillWhen(near="table")), r"\.when\.near: expected one of"),
+    (lambda s: replace(s, when=SkillWhen(radius=0.0)), r"\.when\.radius: expected"),
+    (lambda s: exit_changed(s, 1, after_s=float("nan")), r"\.exits\[1\]\.after_s"),
+    (lambda s: exit_changed(s, 1, held_s=-1.0), r"\.exits\[1\]\.held_s: expected"),
+    (lambda s: replace(s, servo="wheels"), r"\.servo: expected one of none, base, arm"),
+    (lambda s: replace(s, standoff_m=0.1), r"\(carry\)\.standoff_m: only for servo: arm"),
+    (lambda s: replace(s, servo="arm", lift_m=0.9), r"\.lift_m: expected"),
+    (lambda s: exit_changed(s, 0, condition="base_done"),
      r"\.exits\[0\]\.condition: base_done needs servo: base"),
-    (lambda s: (setattr(s, "servo", "base"), setattr(s.exits[0], "condition", "arm_done")),
+    (lambda s: exit_changed(replace(s, servo="base"), 0, condition="arm_done"),
      r"\.exits\[0\]\.condition: arm_done needs servo: arm"),
-    (lambda s: setattr(s, "outcome", "maybe"), r"\.outcome: expected one of none, success"),
-    (lambda s: setattr(s, "outcome", "success"),
+    (lambda s: replace(s, outcome="maybe"), r"\.outcome: expected one of none, success"),
+    (lambda s: replace(s, outcome="success"),
      r"\(carry\)\.exits: a skill with an outcome is final: no exits"),
 ])
 def test_other_mistakes_in_a_skill(change, match):
     library = small_library()
-    change(library.skills[1])
+    library.skills[1] = change(library.skills[1])
     raises(match, library.check, "lib.yaml")
 
 
 def test_a_final_skill_needs_no_exit():
     library = small_library()
     library.skills.append(Skill(name="end", outcome="failure"))
-    library.skills[0].exits[1].next = "end"
+    library.skills[0] = exit_changed(library.skills[0], 1, next="end")
     library.check("lib.yaml")
 
 
@@ -158,10 +165,10 @@ def test_a_final_skill_needs_no_exit():
     (lambda lib: lib.skills.__setitem__(1, Skill(name="carry", servo="arm", exits=[
         SkillExit("arm_done", FREE)])), "skills[1] (carry).servo: not supported by "
                                         "AssistivePlanner (got 'arm')"),
-    (lambda lib: setattr(lib.skills[1].exits[1], "held_s", 0.3),
+    (lambda lib: lib.skills.__setitem__(1, exit_changed(lib.skills[1], 1, held_s=0.3)),
      "skills[1] (carry).exits[1].held_s: not supported by AssistivePlanner (got 0.3)"),
     (lambda lib: (lib.skills.append(Skill(name="end", outcome="success")),
-                  setattr(lib.skills[0].exits[0], "next", "end")),
+                  lib.skills.__setitem__(0, exit_changed(lib.skills[0], 0, next="end"))),
      "skills[2] (end).outcome: not supported by AssistivePlanner (got 'success')"),
 ])
 def test_the_assistive_planner_refuses_what_it_cannot_run(change, message):

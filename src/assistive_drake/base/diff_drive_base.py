@@ -16,7 +16,7 @@ from ..validation import ScenarioError, check_number
 __all__ = ["DiffDriveBase", "DiffDriveBase_", "DiffDriveParams"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class DiffDriveParams:
     """Parameters of :class:`DiffDriveBase` (defaults: the ``mobile_base`` model)."""
     wheel_radius: float = 0.10

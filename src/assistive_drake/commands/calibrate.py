@@ -79,18 +79,15 @@ def _run(args) -> int:
     from ..hmi import (CalibrationParams, SimulatedParticipantParams, calibrate, evaluate,
                        save_decoder)
 
-    params = CalibrationParams(dims=args.dims)
-    if args.blocks is not None:
-        params.open_loop.blocks = args.blocks
-    if args.runs is not None:
-        params.closed_loop_runs = args.runs
-    if args.trials is not None:
-        params.closed_loop.trials = args.trials
-    participant = SimulatedParticipantParams()
-    if args.participant_seed is not None:
-        participant.population.seed = args.participant_seed
-    if args.units is not None:
-        participant.population.n_tuned = args.units
+    from ..typed_yaml import replace_nested
+
+    chosen = {"open_loop.blocks": args.blocks, "closed_loop_runs": args.runs,
+              "closed_loop.trials": args.trials}
+    params = replace_nested(CalibrationParams(dims=args.dims),
+                            {k: v for k, v in chosen.items() if v is not None})
+    chosen = {"population.seed": args.participant_seed, "population.n_tuned": args.units}
+    participant = replace_nested(SimulatedParticipantParams(),
+                                 {k: v for k, v in chosen.items() if v is not None})
     try:
         out = decoder_path(args.out, args.dims)
     except ValueError as e:

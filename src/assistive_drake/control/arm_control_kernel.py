@@ -35,7 +35,7 @@ from .virtual_environment import (VirtualEnvironmentParams, wall_arrays, wall_fo
 __all__ = ["ArmControlKernel", "ArmControlKernel_", "ArmControlKernelParams"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class ArmControlKernelParams:
     """Parameters of the soft-robotics control kernel, one section per law."""
     impedance: CartesianImpedanceParams = dataclasses.field(

@@ -19,7 +19,7 @@ __all__ = ["CartesianImpedanceController", "CartesianImpedanceController_",
            "limit_torque"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class CartesianImpedanceParams:
     translational_stiffness: float = 800.0
     """K of the TCP position, N/m (same on x, y, z)."""

@@ -18,7 +18,7 @@ __all__ = ["CollisionDetector", "CollisionDetector_", "CollisionDetectorParams",
 NONE, CONTACT, COLLISION = 0, 1, 2
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class CollisionDetectorParams:
     contact_threshold: list[float] = dataclasses.field(
         default_factory=lambda: [3.0, 3.0, 2.0, 2.0, 1.0, 0.5, 0.5])

@@ -15,7 +15,7 @@ __all__ = ["DesiredPoseIntegrator", "DesiredPoseIntegrator_", "DesiredPoseIntegr
            "desired_pose_initial_state", "desired_pose_step"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class DesiredPoseIntegratorParams:
     gain: float = 1.0
     """k of eq. (5): desired-pose velocity per unit commanded velocity."""

@@ -17,7 +17,7 @@ from ..validation import ScenarioError, check_number
 __all__ = ["FaceOffsetServo", "FaceOffsetServo_", "FaceOffsetServoParams"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class FaceOffsetServoParams:
     """Parameters of :class:`FaceOffsetServo`."""
     offset: typing.List[float] = dataclasses.field(

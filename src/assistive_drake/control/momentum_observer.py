@@ -14,7 +14,7 @@ __all__ = ["MomentumObserver", "MomentumObserver_", "MomentumObserverParams",
            "observer_initial_state", "observer_step"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class MomentumObserverParams:
     gain: float = 150.0
     """K_O, 1/s: r follows τ_ext with time constant 1/K_O (needs K_O·period < 1)."""

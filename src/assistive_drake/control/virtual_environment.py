@@ -17,7 +17,7 @@ __all__ = ["VirtualEnvironment", "VirtualEnvironment_", "VirtualEnvironmentParam
            "WallArrays", "wall_arrays", "wall_forces", "walls_from_params"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class VirtualEnvironmentParams:
     """The workspace: a box, the table plane and a keep-out sphere around the head."""
     box_min: list[float] = dataclasses.field(default_factory=lambda: [-0.7, -0.5, 0.6])

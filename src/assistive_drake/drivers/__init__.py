@@ -22,7 +22,7 @@ __all__ = ["ArmDriver", "BaseDriver", "CameraDriver", "ControlKernelParams", "Dr
            "apply_drivers"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class Drivers:
     """``drivers:`` of a scenario file: one entry per driven model instance (role)."""
     arm: typing.Optional[ArmDriver] = None

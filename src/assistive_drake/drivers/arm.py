@@ -22,7 +22,7 @@ __all__ = ["ArmDriver", "ControlKernelParams", "JointHoldParams", "add_arm_drive
            "ControlKernel", "check_explicit_gains", "wire_control_kernel"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class ControlKernelParams(ArmControlKernelParams):
     """``drivers.arm.kernel``: the kernel's laws (DLR paper §3.1) and how they are wired."""
     fused: bool = True
@@ -31,7 +31,7 @@ class ControlKernelParams(ArmControlKernelParams):
     logs and ``Linearize``); both compute the same laws."""
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class JointHoldParams:
     """Gravity compensation + joint damping (:class:`~assistive_drake.control.JointHoldController`)."""
     damping: list[float] = dataclasses.field(
@@ -43,7 +43,7 @@ class JointHoldParams:
             check_number(where, f"{key}.damping[{i}]", value, low=0.0)
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class ArmDriver:
     """``drivers.arm``: which model instance is the arm, and exactly one driver kind."""
     model_instance: str = "arm7"

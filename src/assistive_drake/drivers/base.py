@@ -28,7 +28,7 @@ __all__ = ["BaseDriver", "DiffDriveParams", "add_base_driver"]
 _JOINTS = ("base_x", "base_y", "base_theta", "left_wheel", "right_wheel")
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class BaseDriver:
     """``drivers.base``: which model instance is the base, and its driver (one kind)."""
     model_instance: str = "mobile_base"

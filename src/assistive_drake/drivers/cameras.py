@@ -28,7 +28,7 @@ __all__ = ["CameraDriver", "add_camera_driver", "check_cameras"]
 _ROLES = ("arm", "hand", "gripper", "base")
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class CameraDriver:
     """``drivers.cameras.<name>``: one rendered camera, aimed by a point on its optical axis.
 

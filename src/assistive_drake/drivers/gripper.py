@@ -38,7 +38,7 @@ __all__ = ["FixedGripParams", "GRIPPER_KINDS", "GripperDriver", "SlipAdaptiveGri
 GRIPPER_KINDS = ("slip_adaptive", "fixed", "squeeze")
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class _GripHardware:
     """What every kind has: the finger drive (and its servos) and the two sensors."""
     drive: GripperDriveParams = dataclasses.field(default_factory=GripperDriveParams)
@@ -51,14 +51,14 @@ class _GripHardware:
             getattr(self, f.name).check(where, f"{key}.{f.name}")
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class SlipAdaptiveGripParams(_GripHardware):
     """The slip-adaptive grasp (UCF-MANUS): :class:`~assistive_drake.hand.
     SlipAdaptiveGraspController`."""
     law: SlipAdaptiveGraspParams = dataclasses.field(default_factory=SlipAdaptiveGraspParams)
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class FixedGripParams(_GripHardware):
     """Hold ``law.force_N`` (> 0) whatever the object does: :class:`~assistive_drake.hand.
     GripperForceController`."""
@@ -72,14 +72,14 @@ class FixedGripParams(_GripHardware):
                                 f"{self.law.force_N!r}")
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class SqueezeGripParams(_GripHardware):
     """Hold ``law.force_N``; 0 (the default): the finger actuators' effort limit."""
     law: GripperForceParams = dataclasses.field(
         default_factory=lambda: GripperForceParams(force_N=0.0))
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class GripperDriver:
     """``drivers.gripper``: which model instance is the gripper, and exactly one kind."""
     model_instance: str = "gripper2"

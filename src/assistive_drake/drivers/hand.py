@@ -41,7 +41,7 @@ __all__ = ["FingerLoop", "HandCascadeParams", "HandDriver", "HandHoldParams", "L
            "add_finger_loop", "add_hand_driver"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class HandCascadeParams:
     """The five-finger hand's control stack (DLR paper §3.1, eqs. D8–D11)."""
     cascade: FingerPdCascadeParams = dataclasses.field(default_factory=FingerPdCascadeParams)
@@ -72,7 +72,7 @@ class HandCascadeParams:
 LOOPS = ("linear", "python")
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class HandHoldParams:
     """Gravity compensation + a weak joint PD that keeps the hand in its default posture."""
     stiffness: float = 0.5
@@ -92,7 +92,7 @@ class HandHoldParams:
         check_choice(where, f"{key}.loop", self.loop, ("blocks", "python"))
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class HandDriver:
     """``drivers.hand``: which model instance is the hand, and exactly one driver kind."""
     model_instance: str = "hand5"

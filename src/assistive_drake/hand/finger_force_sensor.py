@@ -16,7 +16,7 @@ __all__ = ["FingerForceSensor", "FingerForceSensorParams"]
 _BLOCK = 1024  # noise is drawn in blocks of this many samples
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class FingerForceSensorParams:
     """Parameters of :class:`FingerForceSensor`."""
     joint: str = "left_finger_slide"

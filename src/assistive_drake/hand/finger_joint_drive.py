@@ -14,7 +14,7 @@ from ..validation import check_number
 __all__ = ["FingerJointDrive", "FingerJointDrive_", "FingerJointDriveParams"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class FingerJointDriveParams:
     """Parameters of :class:`FingerJointDrive`."""
     time_constant: float = 0.002

@@ -17,7 +17,7 @@ __all__ = ["FingerPdCascade", "FingerPdCascadeParams", "FingerPdCascade_"]
 _PHALANGES = ("abduction", "proximal", "distal")
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class FingerPdCascadeParams:
     """Gains of :class:`FingerPdCascade`, per phalanx joint, the same for every finger; the
     thumb's position gains are scaled by ``thumb_gain_scale`` (it opposes four fingers).

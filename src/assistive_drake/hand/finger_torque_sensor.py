@@ -16,7 +16,7 @@ __all__ = ["FingerTorqueSensor", "FingerTorqueSensor_", "FingerTorqueSensorParam
 _BLOCK = 1024
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class FingerTorqueSensorParams:
     """Parameters of :class:`FingerTorqueSensor`."""
     noise_std: float = 0.001

@@ -32,7 +32,7 @@ class GraspState(enum.IntEnum):
         return self.name.lower()
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class FrictionConeGraspCheckParams:
     """Thresholds of :class:`FrictionConeGraspCheck` (see its docstring for how the defaults
     were chosen)."""

@@ -13,7 +13,7 @@ from .hand_driver import HandMode
 __all__ = ["GraspPayload", "GraspPayloadParams"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class GraspPayloadParams:
     """Parameters of :class:`GraspPayload`."""
     ramp_time: float = 0.2

@@ -29,7 +29,7 @@ __all__ = ["GraspPlacement", "PlacementRun", "nominal_grasp_pose", "placement_po
            "run_placement", "set_placement", "solve_arm_ik"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class GraspPlacement:
     """Where the hand is put relative to the bottle (hand frame of the nominal grasp)."""
     offset_x: float = 0.0

@@ -15,7 +15,7 @@ from ..validation import check_number
 __all__ = ["GripperDrive", "GripperDriveParams", "GripperDrive_"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class GripperDriveParams:
     """Parameters of :class:`GripperDrive` and of the finger servos it commands."""
     finger_kp: float = 1000.0

@@ -15,7 +15,7 @@ from ..validation import check_number
 __all__ = ["GripperForceController", "GripperForceController_", "GripperForceParams"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class GripperForceParams:
     """Parameters of :class:`GripperForceController`."""
     force_N: float = 1.05

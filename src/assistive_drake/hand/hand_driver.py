@@ -43,7 +43,7 @@ class HandMode(enum.IntEnum):
     """Close on the known object with the commanded grasp force."""
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class HandDriverParams:
     """Parameters of :class:`HandDriver`."""
     object_diameter: float = 0.072

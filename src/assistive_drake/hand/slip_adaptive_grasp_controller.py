@@ -17,7 +17,7 @@ __all__ = ["SlipAdaptiveGraspController", "SlipAdaptiveGraspController_",
            "SlipAdaptiveGraspParams", "slip_law", "slip_lyapunov"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class SlipAdaptiveGraspParams:
     """Gains, initial estimates and rate of :class:`SlipAdaptiveGraspController`.
 

@@ -10,7 +10,7 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 __all__ = ["SlipIdealObject", "SlipIdealObject_", "SlipIdealObjectParams"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class SlipIdealObjectParams:
     """True parameters of :class:`SlipIdealObject` (unknown to the controller)."""
     mass_kg: float = 0.30

@@ -25,7 +25,7 @@ def _cross(a, b) -> np.ndarray:
                      a[0] * b[1] - a[1] * b[0]])
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class SlipSensorParams:
     """Parameters of :class:`SlipSensor`."""
     finger_frame: str = "left_pad"

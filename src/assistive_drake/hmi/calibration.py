@@ -47,7 +47,7 @@ __all__ = ["CalibrationParams", "CalibrationResult", "SessionLog", "run_session"
 _log = logging.getLogger(__name__)
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class CalibrationParams:
     """The calibration procedure (defaults: the paper's session, a few minutes per phase)."""
     dims: int = 2

@@ -25,7 +25,7 @@ _PUBLIC = {_START: PHASE_REST, _OUT: PHASE_OUT, _PAUSE_TARGET: PHASE_REST, _BACK
            _GRASP: PHASE_GRASP, _PAUSE_HOME: PHASE_REST, _DONE: PHASE_REST}
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class ClosedLoopParams:
     """A closed-loop run: ``trials`` out-and-back movements, α ramped over them."""
     trials: int = 8

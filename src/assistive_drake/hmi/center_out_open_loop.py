@@ -29,7 +29,7 @@ __all__ = ["CenterOutLayout", "OpenLoopParams", "OpenLoopSchedule", "Segment",
 PHASE_REST, PHASE_OUT, PHASE_BACK, PHASE_GRASP = 0, 1, 2, 3
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class CenterOutLayout:
     """Where the targets are."""
     center: list[float] = dataclasses.field(default_factory=lambda: [0.55, 0.0, 0.95])
@@ -57,7 +57,7 @@ class CenterOutLayout:
         return c + r * np.asarray(dirs, dtype=float)
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class OpenLoopParams:
     """Timing of the open-loop session (the listing's PAUSE_TIME, GRASP_TIME, …)."""
     blocks: int = 8

@@ -58,7 +58,7 @@ def _default_rules():
             "away": {"small": "medium", "medium": "small", "large": "very_small"}}
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class FuzzyParams:
     """Membership functions, rules and motion of the fuzzy command interpreter."""
     offset_sets: dict[str, list[float]] = dataclasses.field(

@@ -35,7 +35,7 @@ GESTURES = {
 _NAMES = tuple(GESTURES)
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class GestureParams:
     """Parameters of :class:`GestureTrigger`."""
     similarity_threshold: int = 10

@@ -16,7 +16,7 @@ _TUNING_STREAM = 1
 _BIN_STREAM = 2
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class NeuralPopulationParams:
     """The recorded population of the simulated participant (DESIGN.md §5.3).
 

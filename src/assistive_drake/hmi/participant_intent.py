@@ -11,7 +11,7 @@ from ..validation import check_number
 __all__ = ["ParticipantIntent", "ParticipantParams"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class ParticipantParams:
     """Behaviour of the simulated participant (the skill knobs of the intention)."""
     visual_delay_s: float = 0.2

@@ -11,7 +11,7 @@ from .participant_intent import ParticipantIntent, ParticipantParams
 __all__ = ["SimulatedParticipant", "SimulatedParticipantParams"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class SimulatedParticipantParams:
     """The participant's behaviour and its recorded motor cortex (same ``bin_s`` in both)."""
     intent: ParticipantParams = dataclasses.field(default_factory=ParticipantParams)

@@ -21,7 +21,7 @@ class SwitchCommand(enum.IntEnum):
     SOFT_SIP = 4
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class SwitchParams:
     dims: int = 3
     """Axes that can be selected (x, y[, z])."""

@@ -12,7 +12,7 @@ __all__ = ["TriggerClassifier", "TriggerParams", "TriggerModel", "fit_trigger",
            "trigger_features", "run_trigger", "trigger_events", "score_triggers"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class TriggerParams:
     """Features and debouncing of the trigger classifier."""
     window_s: float = 0.2

@@ -90,7 +90,7 @@ def _newer(seq: int, last: int) -> int:
     return 0 if diff == 0 else (1 if diff < 0x80000000 else -1)
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class UdpHmiParams:
     host: str = "127.0.0.1"
     """Address to bind (loopback by default; "0.0.0.0" listens on every interface)."""

@@ -18,7 +18,7 @@ __all__ = ["ArmServoParams", "ArmVisualServo", "ArmVisualServo_", "hand_error",
            "rotate"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class ArmServoParams:
     """Parameters of :class:`ArmVisualServo` (thresholds: Algorithm 3)."""
     gain: float = 1.0

@@ -18,7 +18,7 @@ __all__ = ["BaseServoParams", "BaseVisualServo", "BaseVisualServo_", "base_error
            "theta_u_interaction"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class BaseServoParams:
     """Parameters of :class:`BaseVisualServo` (thresholds: Algorithm 2)."""
     gain: float = 0.8

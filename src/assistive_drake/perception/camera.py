@@ -101,7 +101,7 @@ class PinholeCamera:
                         axis=-1)
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class CameraParams:
     """One colour camera: where it is, where it looks, its image size and field of view."""
     position: typing.List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 1.0])
@@ -134,7 +134,7 @@ class CameraParams:
                              RigidTransform(R, np.asarray(self.position, dtype=float)))
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class StereoRigParams:
     """A rectified stereo pair: two identical cameras side by side, optical axes parallel.
 

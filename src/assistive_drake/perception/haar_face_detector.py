@@ -16,7 +16,7 @@ __all__ = ["HaarFaceDetector", "HaarParams", "detect_faces", "frontal_face_casca
            "to_gray"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class HaarParams:
     """Parameters of the cascade's multi-scale search (``detectMultiScale``)."""
     scale_factor: float = 1.1

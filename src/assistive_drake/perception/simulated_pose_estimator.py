@@ -23,7 +23,7 @@ KEYPOINTS = ("nose", "left_eye", "right_eye", "neck", "left_shoulder", "right_sh
 _STREAM = 7  # stream id of this system's seeded generators
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class PoseEstimatorParams:
     """Parameters of :class:`SimulatedPoseEstimator`."""
     noise_px: float = 2.0

@@ -20,7 +20,7 @@ __all__ = ["FaceTrackerConfig", "StereoFaceTracker", "StereoFaceTrackerParams",
 _GRAY = np.array([0.299, 0.587, 0.114])
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class StereoFaceTrackerParams:
     """Parameters of :class:`StereoFaceTracker`."""
     mode: str = "isac"
@@ -81,7 +81,7 @@ class StereoFaceTrackerParams:
         self.haar.check(where, f"{key}.haar")
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class FaceTrackerConfig:
     """The face tracker part (:func:`~assistive_drake.parts.add_face_tracker`): which of the
     station's cameras form the stereo rig, whose face it tracks, and the tracker itself."""

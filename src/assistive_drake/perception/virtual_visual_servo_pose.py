@@ -20,7 +20,7 @@ __all__ = ["VirtualVisualServoPose", "VvsParams", "VvsResult", "homography_pose_
            "vvs_pose"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class VvsParams:
     """Parameters of the virtual visual servoing."""
     gain: float = 1.0

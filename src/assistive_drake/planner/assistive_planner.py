@@ -43,7 +43,7 @@ class PlannerEvent(typing.NamedTuple):
     message: str
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class PlannerParams:
     """Parameters of :class:`AssistivePlanner` (the skills come from a library)."""
     dims: int = 2

@@ -38,7 +38,7 @@ class Transition(typing.NamedTuple):
     grasp check, a timeout)."""
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class FetchParams:
     """Parameters of :class:`FetchSequencer`: the fetch's geometry (the stages, the hand's
     command and the waits are the skill library's)."""

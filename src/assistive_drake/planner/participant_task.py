@@ -13,7 +13,7 @@ __all__ = ["DRINKING_SUBGOALS", "MANUAL_DRINKING_SUBGOALS", "MANUAL_PICK_PLACE_S
            "PICK_PLACE_SUBGOALS", "ParticipantTask", "SubGoal"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class SubGoal:
     name: str = ""
     goal: str = "object"

@@ -41,7 +41,7 @@ SERVO_EXITS = {"base_done": "base", "arm_done": "arm"}
 _TARGETS = ("", "object", "mouth", "place")
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class SkillWhen:
     """The situation in which a user trigger starts the skill (all given conditions hold)."""
     holding: typing.Optional[bool] = None
@@ -55,7 +55,7 @@ class SkillWhen:
     """How near, m (horizontal distance: the participant controls the plane)."""
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class SkillExit:
     condition: str = "timeout"
     """One of :data:`EXIT_KINDS`."""
@@ -67,7 +67,7 @@ class SkillExit:
     """The condition must have held this long without a break, s (0: at once)."""
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class Skill:
     name: str = ""
     description: str = ""
@@ -166,7 +166,7 @@ class Skill:
         return f"{text} {detail}" if detail else text
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class SkillLibrary:
     """The skills a planner knows, in the order a trigger's candidates are tried."""
     description: str = ""
@@ -245,8 +245,9 @@ def library_path(name: str) -> Path:
 
 def load_library(name: str, where: str = "") -> SkillLibrary:
     """Loads and checks a skill library (one-line ScenarioError on any mistake)."""
-    from pydrake.common.yaml import yaml_load, yaml_load_typed
+    from pydrake.common.yaml import yaml_load
 
+    from ..typed_yaml import load_typed
     from ..validation import check_schema
     path = library_path(name)
     where = where or str(path)
@@ -257,8 +258,9 @@ def load_library(name: str, where: str = "") -> SkillLibrary:
                             f"{', '.join(shipped)}; or a path to a .skills.yaml file)")
     text = path.read_text()
     try:
-        check_schema(SkillLibrary, yaml_load(data=text), str(path), path="")
-        library = yaml_load_typed(schema=SkillLibrary, data=text)
+        raw = yaml_load(data=text)
+        check_schema(SkillLibrary, raw, str(path), path="")
+        library = load_typed(SkillLibrary, raw)
     except RuntimeError as e:
         first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
         raise ScenarioError(f"{path}: {first}") from None

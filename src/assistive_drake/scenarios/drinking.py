@@ -21,7 +21,7 @@ from ..assisted_task import (AssistedTaskScenario, add_arguments, apply_argument
 __all__ = ["DrinkingScenario", "SCHEMA", "add_arguments", "apply_arguments", "build", "check"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class DrinkingScenario(AssistedTaskScenario):
     pass
 

@@ -28,7 +28,7 @@ from ..validation import ScenarioError, check_choice, check_number
 __all__ = ["FaceTrackingScenario", "FaceTrackingTask", "SCHEMA", "build", "check"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class FaceTrackingTask:
     """``task:`` what the arm does with the tracked face."""
     mouth_source: str = "tracked"
@@ -36,7 +36,7 @@ class FaceTrackingTask:
     servo: FaceOffsetServoParams = dataclasses.field(default_factory=FaceOffsetServoParams)
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class FaceTrackingScenario(Scenario):
     perception: FaceTrackerConfig = dataclasses.field(default_factory=FaceTrackerConfig)
     task: FaceTrackingTask = dataclasses.field(default_factory=FaceTrackingTask)

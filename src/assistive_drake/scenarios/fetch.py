@@ -51,7 +51,7 @@ __all__ = ["FetchHmi", "FetchPerception", "FetchPlanner", "FetchScenario", "Gest
            "SCHEMA", "UserScript", "build", "check"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class GestureWaypoint:
     t: float = 0.0
     """s (the user's arm moves linearly between waypoints)."""
@@ -59,7 +59,7 @@ class GestureWaypoint:
     """Right shoulder and elbow, rad (shoulder 2.0: the hand above the shoulder)."""
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class FetchPerception:
     """``perception:`` the object's pose from the base's camera, the user's keypoints."""
     camera: str = "base_camera"
@@ -71,13 +71,13 @@ class FetchPerception:
     """It sees the user of ``script.model_instance``."""
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class FetchHmi:
     """``hmi:`` the user calls for the robot with a gesture."""
     gesture: GestureParams = dataclasses.field(default_factory=GestureParams)
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class FetchPlanner:
     """``planner:`` the sequencer, its stages and the two visual servo laws it switches
     between."""
@@ -89,14 +89,14 @@ class FetchPlanner:
     arm_servo: ArmServoParams = dataclasses.field(default_factory=ArmServoParams)
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class UserScript:
     """``script:`` the user's scripted right arm."""
     model_instance: str = "seated_user"
     user_motion: typing.List[GestureWaypoint] = dataclasses.field(default_factory=list)
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class FetchScenario(Scenario):
     perception: FetchPerception = dataclasses.field(default_factory=FetchPerception)
     hmi: FetchHmi = dataclasses.field(default_factory=FetchHmi)

@@ -40,7 +40,7 @@ __all__ = ["GraspPlacement", "GraspScenario", "GraspScript", "PlacementRun", "SC
            "SITUATIONS", "build", "run_placement", "set_placement", "start_posture"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class GraspScript:
     """The scripted task (the assistive planner's part, until it lands)."""
     approach_distance: float = 0.10
@@ -89,7 +89,7 @@ class GraspScript:
         return self.lift_end + self.hold_time
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class GraspScenario(Scenario):
     placement: GraspPlacement = dataclasses.field(default_factory=GraspPlacement)
     script: GraspScript = dataclasses.field(default_factory=GraspScript)

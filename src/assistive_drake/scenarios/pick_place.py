@@ -18,7 +18,7 @@ from ..assisted_task import (AssistedTaskScenario, add_arguments, apply_argument
 __all__ = ["PickPlaceScenario", "SCHEMA", "add_arguments", "apply_arguments", "build", "check"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class PickPlaceScenario(AssistedTaskScenario):
     pass
 

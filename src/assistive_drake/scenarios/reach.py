@@ -24,7 +24,7 @@ from ..validation import ScenarioError, check_number
 __all__ = ["ReachScenario", "ReachSegment", "SCHEMA", "build"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class ReachSegment:
     name: str = ""
     duration: float = 1.0
@@ -35,7 +35,7 @@ class ReachSegment:
     """Commanded TCP angular velocity in world, rad/s."""
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class ReachScenario(Scenario):
     profile: typing.List[ReachSegment] = dataclasses.field(default_factory=list)
     """The scripted command, segment after segment; zero after the last."""

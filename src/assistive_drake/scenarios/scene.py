@@ -20,7 +20,7 @@ from ..station import add_station
 __all__ = ["SceneScenario", "SCHEMA", "build"]
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class SceneScenario(Scenario):
     pass
 

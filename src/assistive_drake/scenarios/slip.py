@@ -44,7 +44,7 @@ __all__ = ["CONTROLLERS", "SCHEMA", "SlipLiftParams", "SlipScenario", "SlipTask"
 CONTROLLERS = {"adaptive": "slip_adaptive", "fixed": "fixed", "squeeze": "squeeze"}
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class SlipLiftParams:
     """The vertical lift the gripper hangs from, and its motion."""
     base_frame: str = "lift_base"
@@ -69,13 +69,13 @@ class SlipLiftParams:
         check_number(where, f"{key}.height_m", self.height_m, low=0.0, high=0.5)
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class SlipTask:
     settle_s: float = 0.25
     """``final_force_N`` etc. average the last this many seconds of the run."""
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(frozen=True)
 class SlipScenario(Scenario):
     diagram: str = "slip"
     lift: SlipLiftParams = dataclasses.field(default_factory=SlipLiftParams)
