@@ -9,7 +9,8 @@ import time
 
 import pytest
 
-from assistive_drake.analysis.study_summary import summarize, wilson_interval, write_summary
+from assistive_drake.analysis.study_summary import (failure_reason, summarize, wilson_interval,
+                                                    write_summary)
 from assistive_drake.study import TrialSpec, load_study, read_results, run_study, run_trial, \
     trial_specs
 from assistive_drake.validation import ScenarioError
@@ -92,8 +93,8 @@ def test_wilson_interval_and_summary(tmp_path):
     assert (low, high) == (pytest.approx(0.3000, abs=1e-4), pytest.approx(0.9032, abs=1e-4))
     lines = [{"cell": {"assistance": "on"}, "status": "ok",
               "metrics": {"success": s, "task_time_s": t, "assistive_fraction": 0.3,
-                          "failed_grasps": 1, "dropped": False}}
-             for s, t in ((True, 40.0), (True, 50.0), (False, None))]
+                          "failed_grasps": 1, "dropped": False, "knocked_over": k}}
+             for s, t, k in ((True, 40.0, False), (True, 50.0, False), (False, None, True))]
     lines.append({"cell": {"assistance": "on"}, "status": "failed", "error": "x"})
     row, = summarize(lines)
     assert (row["trials"], row["errors"], row["successes"]) == (4, 1, 2)
@@ -104,6 +105,11 @@ def test_wilson_interval_and_summary(tmp_path):
     paper = (tmp_path / "paper.md").read_text()
     assert "| trials that succeed | 2/3 | – | DLR: 4 of 6 |" in paper
     assert "| task time of the successes | 40–50 s (median 45) | – | DLR: 80–130 s |" in paper
+    assert "| what ended the failed trials | 1 knocked over | – |" in paper
+    assert failure_reason({"dropped": True}) == "dropped"
+    assert failure_reason({"triggers": 3, "ignored_triggers": 3}) == \
+        "out of time (every trigger away from the bottle)"
+    assert failure_reason({"triggers": 3, "ignored_triggers": 1}) == "out of time"
 
 
 def _comparable(lines):

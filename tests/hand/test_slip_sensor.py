@@ -45,7 +45,7 @@ def set_motion(rig, sensor, ctx, v_bottle=(0, 0, 0), w_bottle=(0, 0, 0), v_finge
     pc = plant.CreateDefaultContext()
     plant.SetFreeBodyPose(pc, bottle, RigidTransform(bottle_xyz))
     plant.SetFreeBodySpatialVelocity(
-        bottle, SpatialVelocity(np.array(w_bottle, float), np.array(v_bottle, float)), pc)
+        pc, bottle, SpatialVelocity(np.array(w_bottle, float), np.array(v_bottle, float)))
     plant.GetJointByName("left_finger_slide", gripper).set_translation_rate(pc, v_finger)
     sensor.get_input_port_body_poses().FixValue(
         ctx, AbstractValue.Make(plant.get_body_poses_output_port().Eval(pc)))

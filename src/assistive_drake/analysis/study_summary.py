@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-__all__ = ["PAPER", "markdown_table", "paper_markdown", "plot_summary", "summarize",
+__all__ = ["PAPER", "failure_reason", "markdown_table", "paper_markdown", "plot_summary", "summarize",
            "wilson_interval", "write_summary"]
 
 
@@ -145,9 +145,14 @@ PAPER = {"dlr_success": (4, 6), "dlr_task_time_s": (80.0, 130.0),
 
 #: Why ours differ, one sentence each (what the simulation leaves out or adds).
 WHY = {
-    "success": "Our participant retries a stuck hand and never tires; the paper's two "
-               "aborts were bottles pushed while aligning, which our reflex and retry "
-               "usually recover from.",
+    "success": "Our participant never tires and retries a stuck hand, and the contact "
+               "reflex stops most pushes into the bottle; what remains fails as the "
+               "paper's two aborts did: the bottle pushed while aligning (here until it "
+               "falls over).",
+    "failures": "With assistance the grasp, lift and release are skills (the release "
+                "lowers the bottle to the table first); without it the participant opens "
+                "the hand itself, often before the bottle is down, and with few units the "
+                "trigger may never come near enough to the bottle for a skill to start.",
     "task_time": "The simulated participant steers straight at each sub-goal at up to "
                  "0.12 m/s with a 0.2 s visual delay and no pauses, hesitation or rest "
                  "between sub-goals; the DLR participant's valid grasps came at about 20 s.",
@@ -159,6 +164,19 @@ WHY = {
                 "task; ours are decoded BCI triggers of the drinking task, so only the "
                 "ratio between manual and assisted compares.",
 }
+
+
+def failure_reason(metrics: dict) -> str:
+    """What ended a failed trial: the bottle knocked over, dropped, or the time ran out
+    (with ``every trigger away from the bottle`` when no trigger started a skill)."""
+    if metrics.get("knocked_over"):
+        return "knocked over"
+    if metrics.get("dropped"):
+        return "dropped"
+    triggers = metrics.get("triggers", 0)
+    if triggers and metrics.get("ignored_triggers", 0) == triggers:
+        return "out of time (every trigger away from the bottle)"
+    return "out of time"
 
 
 def paper_markdown(lines: list[dict], title: str = "") -> str:
@@ -174,7 +192,14 @@ def paper_markdown(lines: list[dict], title: str = "") -> str:
         times = [m["task_time_s"] for m in won]
         frac = [m["assistive_fraction"] for m in won]
         triggers = [m["triggers"] for m in ok if "triggers" in m]
+        ended = {}
+        for m in ok:
+            if not m.get("success"):
+                reason = failure_reason(m)
+                ended[reason] = ended.get(reason, 0) + 1
         stats[mode] = {
+            "failures": ", ".join(f"{n} {reason}" for reason, n in sorted(
+                ended.items(), key=lambda item: -item[1])) or "none" if ok else "–",
             "success": f"{len(won)}/{len(ok)}" if ok else "–",
             "task_time": (f"{min(times):.0f}–{max(times):.0f} s (median "
                           f"{float(np.median(times)):.0f})" if times else "–"),
@@ -183,6 +208,8 @@ def paper_markdown(lines: list[dict], title: str = "") -> str:
     d = PAPER
     rows = [("trials that succeed", "success",
              f"DLR: {d['dlr_success'][0]} of {d['dlr_success'][1]}"),
+            ("what ended the failed trials", "failures",
+             "DLR: 2 aborted (bottle pushed while aligning)"),
             ("task time of the successes", "task_time",
              f"DLR: {d['dlr_task_time_s'][0]:.0f}–{d['dlr_task_time_s'][1]:.0f} s"),
             ("time in assistive skills", "assistive",
