@@ -1,11 +1,14 @@
 """Monte Carlo studies (assistive_drake.study, `assistive-drake study`): the file, the grid,
-trials on 1 and 2 Dask workers, resuming after a kill, a trial that raises, the summary."""
+trials on 1 and 2 Dask workers, resuming after a kill, a trial that raises, a worker that
+dies, the summary."""
 
 import json
+import os
 import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -156,3 +159,37 @@ def test_a_killed_study_resumes_without_running_a_trial_twice(one_worker, tmp_pa
     assert after[:len(before)] == before                       # kept, not run again
     assert len(after) == 4 and len({json.loads(t)["key"] for t in after}) == 4
     assert _comparable(resumed) == _comparable(lines)
+
+
+def _dies(spec: TrialSpec) -> dict:
+    """A trial that kills its worker process: seed 0 the first time only, seed 1 every time
+    after 2 s of work (a marker file per attempt in $STUDY_DEATHS); otherwise a line
+    without simulating."""
+    deaths = Path(os.environ["STUDY_DEATHS"])
+    attempts = len(list(deaths.glob(f"seed{spec.seed}-*")))
+    (deaths / f"seed{spec.seed}-{attempts}").touch()
+    if spec.seed == 1:
+        time.sleep(2.0)
+    if spec.seed == 1 or attempts == 0:
+        os._exit(1)
+    return {"key": spec.key, "cell": dict(spec.cell), "seed": spec.seed, "status": "ok",
+            "metrics": {"success": True}}
+
+
+@pytest.mark.slow
+def test_a_killed_worker_s_trial_is_retried_once(tmp_path, monkeypatch):
+    """A trial whose worker dies runs once more on a fresh worker; one that kills that one
+    too is a failed line (KilledWorker) and the study goes on. Each key has one line, and
+    a finished trial is not lost with the worker that ran it (its result is released once
+    written, else it would run a third time and count as failed)."""
+    monkeypatch.setenv("STUDY_DEATHS", str(tmp_path))
+    study = load_study(write(tmp_path, QUICK.replace("assistance: [true, false]",
+                                                     "assistance: [true]")))
+    lines = run_study(study, tmp_path / "out", workers=1, progress=False, trial=_dies)
+    by_seed = {line["seed"]: line for line in lines}
+    assert sorted(by_seed) == [0, 1] and len(lines) == 2
+    assert by_seed[0]["status"] == "ok"
+    assert by_seed[1]["status"] == "failed" and "KilledWorker" in by_seed[1]["error"]
+    assert sorted(p.name for p in tmp_path.glob("seed*")) == [
+        "seed0-0", "seed0-1", "seed1-0", "seed1-1"]  # each ran twice, no more
+    assert read_results(tmp_path / "out" / "trials.jsonl") == lines

@@ -293,10 +293,12 @@ def read_results(path: Path) -> list[dict]:
 
 def run_study(study: Study, out: Path, *, workers: int = 1, scheduler: str | None = None,
               resume: bool = False, trials_per_cell: int | None = None,
-              progress: bool = True) -> list[dict]:
+              progress: bool = True, trial=None) -> list[dict]:
     """Runs the study's trials on Dask, appending each finished one to ``out/trials.jsonl``;
     returns all its lines. ``resume``: keep the lines already there and run only the rest
-    (otherwise an existing file is an error)."""
+    (otherwise an existing file is an error). ``trial``: what runs one
+    :class:`TrialSpec` into its line on a worker (default :func:`run_trial`; a wrapper must
+    be importable by the workers)."""
     import dask
     from distributed import Client, LocalCluster, as_completed
     from tqdm.auto import tqdm
@@ -318,7 +320,11 @@ def run_study(study: Study, out: Path, *, workers: int = 1, scheduler: str | Non
     if not todo:
         return done
     # A worker that dies takes its trial with it: the scheduler gives the trial one more
-    # worker, then reports it (KilledWorker), and the study records it as failed.
+    # worker, then reports it (KilledWorker), and the study records it as failed. So that a
+    # death counts against the trial that died only, no trial waits on a worker: one is
+    # submitted per worker thread, the next when one finishes, and each result is released
+    # as soon as it is written (a result still held by a worker that dies later would be
+    # computed again, and count as a failure of that trial).
     quiet = logging.getLogger("distributed")
     level = quiet.level
     quiet.setLevel(logging.WARNING)  # the scheduler's and nanny's INFO lines
@@ -334,22 +340,34 @@ def run_study(study: Study, out: Path, *, workers: int = 1, scheduler: str | Non
                 for future in tqdm(as_completed(client.map(_calibrate, jobs, pure=False)),
                                    total=len(jobs), desc="calibrating", disable=not progress):
                     future.result()
-            futures = {client.submit(run_trial, s, pure=False, key=f"trial-{s.key}"): s
-                       for s in todo}
+            pending, futures = list(reversed(todo)), {}
+            running = as_completed()
+
+            def top_up():
+                threads = max(1, sum(client.nthreads().values()))
+                while pending and len(futures) < threads:
+                    spec = pending.pop()
+                    future = client.submit(trial or run_trial, spec, pure=False,
+                                           key=f"trial-{spec.key}")
+                    futures[future] = spec
+                    running.add(future)
+
+            top_up()
             with results.open("a") as f:
-                for future in tqdm(as_completed(futures), total=len(futures),
-                                   desc=study.name or "study", unit="trial",
-                                   disable=not progress):
-                    spec = futures[future]
+                for future in tqdm(running, total=len(todo), desc=study.name or "study",
+                                   unit="trial", disable=not progress):
+                    spec = futures.pop(future)
                     try:
                         line = future.result()
                     except Exception as e:  # the worker died twice
                         line = {"key": spec.key, "cell": dict(spec.cell), "seed": spec.seed,
                                 "status": "failed",
                                 "error": f"{type(e).__name__}: {str(e).splitlines()[0]}"}
+                    future.release()
                     f.write(json.dumps(line) + "\n")
                     f.flush()
                     done.append(line)
+                    top_up()
         finally:
             client.close()
             if cluster is not None:
