@@ -8,6 +8,7 @@ from pydrake.systems.analysis import Simulator
 from assistive_drake.hand import (FINGERS, FingerPdCascadeParams, FrictionConeGraspCheck,
                                   FrictionConeGraspCheckParams, GraspState, HandDriver,
                                   HandKinematics)
+from assistive_drake.hand import grasp_check_jit
 from assistive_drake.station import make_parser
 
 from test_hand_rig import hand_rig, read
@@ -225,3 +226,48 @@ def test_bad_parameters(kin):
         FrictionConeGraspCheck(kin, FrictionConeGraspCheckParams(min_valid_fingers=5))
     with pytest.raises(ValueError, match="gamma_lim_deg"):
         FrictionConeGraspCheck(kin, FrictionConeGraspCheckParams(gamma_lim_deg=0.0))
+
+
+@pytest.mark.skipif(not grasp_check_jit.AVAILABLE, reason="numba is not installed")
+def test_the_compiled_path_equals_the_numpy_laws(kin, plan):
+    """estimate_and_classify (numba) against estimate_forces + classify on random postures,
+    torques and desired forces around the planned grasp (every state, zero and non-finite
+    values included), to 1e-10."""
+    compiled = FrictionConeGraspCheck(kin, PARAMS, use_jit=True)
+    generic = FrictionConeGraspCheck(kin, PARAMS, use_jit=False)
+    assert compiled._jit and not generic._jit
+    rng = np.random.default_rng(11)
+    planned = _planned_torques(kin, plan)
+    seen = set()
+    for trial in range(400):
+        q = plan.q_rest + rng.normal(scale=[0.0, 0.05, 0.3][trial % 3], size=15)
+        scale = rng.choice([0.0, 0.5, 1.0, 1.3])
+        tau = scale * planned + rng.normal(scale=[0.0, 0.01, 0.1, 1.0][trial % 4], size=15)
+        f_fd = plan.f_desired * rng.choice([0.0, 1.0], size=(5, 1)) if trial % 7 == 0 \
+            else plan.f_desired + rng.normal(scale=0.3, size=(5, 3)) * (trial % 2)
+        if trial % 50 == 0:
+            tau[rng.integers(15)] = [np.nan, np.inf, -np.inf][trial % 3]
+        state, gamma, f_tilde, f_ext = compiled.estimate_and_classify(q, tau, f_fd)
+        f_ref = generic.estimate_forces(q, tau)
+        reference = generic.classify(f_ref, f_fd)
+        assert state == reference[0], trial
+        np.testing.assert_allclose(f_ext, f_ref, rtol=1e-10, atol=1e-10)
+        np.testing.assert_allclose(gamma, reference[1], rtol=0, atol=1e-10)
+        np.testing.assert_allclose(f_tilde, reference[2], rtol=1e-10, atol=1e-10)
+        seen.add(state)
+    assert seen == set(GraspState)
+
+
+def test_without_numba_the_check_runs_the_numpy_laws():
+    import subprocess
+    import sys
+    code = ("from assistive_drake.hand import FrictionConeGraspCheck, HandKinematics\n"
+            "from assistive_drake.hand import grasp_check_jit\n"
+            "from assistive_drake.station import make_parser\n"
+            "assert not grasp_check_jit.AVAILABLE\n"
+            "kin = HandKinematics('package://assistive_drake/hand5.sdf', make_parser)\n"
+            "assert not FrictionConeGraspCheck(kin)._jit\n")
+    env = dict(__import__("os").environ, ASSISTIVE_DRAKE_NO_JIT="1")
+    proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                          text=True)
+    assert proc.returncode == 0, proc.stderr

@@ -79,12 +79,12 @@ class HandHoldParams:
     """N·m/rad toward the held (open) posture."""
     damping: float = 0.005
     """N·m·s/rad."""
-    loop: str = "python"
-    """``python``: the :class:`~assistive_drake.control.JointHoldController` LeafSystem;
-    ``blocks``: the same law in Drake's C++ blocks (:func:`~assistive_drake.control.
-    joint_hold_blocks.add_joint_hold_blocks`, equal to 1e-9). Alone the blocks take 57 µs
-    per evaluation against the LeafSystem's 100; inside the reach diagram they were not
-    faster in interleaved runs on a busy machine, so they are not the default yet."""
+    loop: str = "blocks"
+    """``blocks``: the law in Drake's C++ blocks (:func:`~assistive_drake.control.
+    joint_hold_blocks.add_joint_hold_blocks`); ``python``: the
+    :class:`~assistive_drake.control.JointHoldController` LeafSystem (equal to 1e-9). The
+    reach diagram takes 630 µs per simulated ms with the blocks against 679 with the
+    LeafSystem (medians of four interleaved runs, each pair faster with the blocks)."""
 
     def check(self, where: str, key: str) -> None:
         check_number(where, f"{key}.stiffness", self.stiffness, low=0.0)

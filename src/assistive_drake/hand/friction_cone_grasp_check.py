@@ -9,6 +9,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from ..validation import check_number
+from . import grasp_check_jit
 from .hand_kinematics import FINGERS, HandKinematics
 
 __all__ = ["FrictionConeGraspCheck", "FrictionConeGraspCheckParams", "GraspState",
@@ -171,10 +172,13 @@ class FrictionConeGraspCheck(LeafSystem):
         kinematics: the hand's :class:`HandKinematics`.
         params: :class:`FrictionConeGraspCheckParams`.
         filtered_input: the input is the filtered torque (no filter inside).
+        use_jit: run the 200 Hz estimate and classification as one numba-compiled call
+            (:mod:`.grasp_check_jit`, equal to :meth:`estimate_forces` and :meth:`classify`
+            to 1e-10); None: when numba is installed and ``regularization`` > 0.
     """
 
     def __init__(self, kinematics: HandKinematics, params: FrictionConeGraspCheckParams = None,
-                 filtered_input: bool = False):
+                 filtered_input: bool = False, use_jit: bool | None = None):
         super().__init__()
         params = FrictionConeGraspCheckParams() if params is None else params
         if not (np.isfinite(params.period) and params.period > 0):
@@ -186,6 +190,13 @@ class FrictionConeGraspCheck(LeafSystem):
         if not (0 < params.gamma_lim_deg <= 180):
             raise ValueError("FrictionConeGraspCheck: gamma_lim_deg must be in (0, 180]")
         self._kin, self._params = kinematics, params
+        if use_jit and not grasp_check_jit.AVAILABLE:
+            raise ValueError("FrictionConeGraspCheck: use_jit=True needs numba")
+        self._jit = (grasp_check_jit.AVAILABLE and params.regularization > 0
+                     if use_jit is None else bool(use_jit))
+        self._jit_params = (params.regularization ** 2, params.contact_force, params.f_lim_low,
+                            params.f_lim_high, np.radians(params.gamma_lim_deg),
+                            np.radians(params.gamma_out_deg))
         self._filtered_input = bool(filtered_input)
         self._context = kinematics.plant.CreateDefaultContext()
         self._finger_v = np.stack([kinematics.finger_v[f] for f in FINGERS])
@@ -277,6 +288,17 @@ class FrictionConeGraspCheck(LeafSystem):
             return GraspState.PUSHED_OUT, gamma, f_tilde
         return GraspState.NOT_ENCLOSED, gamma, f_tilde
 
+    def estimate_and_classify(self, q, tau, f_fd):
+        """:meth:`estimate_forces` then :meth:`classify` as one compiled call
+        (:func:`.grasp_check_jit.estimate_and_classify`): (GraspState, γ̃, f̃, f_ext)."""
+        J = self._kin.tip_jacobians(np.asarray(q, dtype=float), self._context)
+        Js = np.stack([J[f] for f in FINGERS])
+        t = np.asarray(tau, dtype=float)[self._finger_v]
+        code, gamma, f_tilde, f_ext = grasp_check_jit.estimate_and_classify(
+            Js, t, np.asarray(f_fd, dtype=float), *self._jit_params, self._thumb,
+            self._params.min_valid_fingers)
+        return GraspState(code), gamma, f_tilde, f_ext
+
     def _filtered(self, context) -> np.ndarray:
         """The low-pass value after this instant's filter step (what the 1 kHz event writes)."""
         tau = self._tau.Eval(context)
@@ -293,9 +315,13 @@ class FrictionConeGraspCheck(LeafSystem):
         # estimate uses the filter's new value, as one 1 kHz update computing both would.
         n = self._kin.num_joints
         q = self._state.Eval(context)[:n]
-        f_ext = self.estimate_forces(q, self._filtered(context))
         f_fd = np.asarray(self._f_desired.Eval(context)).reshape(len(FINGERS), 3)
-        state, gamma, f_tilde = self.classify(f_ext, f_fd)
+        if self._jit:
+            state, gamma, f_tilde, f_ext = self.estimate_and_classify(
+                q, self._filtered(context), f_fd)
+        else:
+            f_ext = self.estimate_forces(q, self._filtered(context))
+            state, gamma, f_tilde = self.classify(f_ext, f_fd)
         discrete_state.get_mutable_vector(self._g_state).SetFromVector([float(state)])
         discrete_state.get_mutable_vector(self._g_force).SetFromVector(f_ext.reshape(-1))
         discrete_state.get_mutable_vector(self._g_angle).SetFromVector(gamma)
