@@ -20,6 +20,7 @@ from pydrake.multibody.parsing import ModelDirective, PackageMap
 from pydrake.multibody.plant import MultibodyPlantConfig
 
 from .drivers import Drivers
+from .safety import FaultConfig, JointHealthParams, check_faults
 from .resources import diagrams_dir, package_xml
 from .typed_yaml import load_typed
 from .validation import ScenarioError, check_choice, check_number, check_schema
@@ -81,6 +82,11 @@ class Scenario:
     bottle: BottleConfig = dataclasses.field(default_factory=BottleConfig)
     simulation: SimulationConfig = dataclasses.field(default_factory=SimulationConfig)
     recording: RecordingConfig = dataclasses.field(default_factory=RecordingConfig)
+    faults: typing.List[FaultConfig] = dataclasses.field(default_factory=list)
+    """Faults to inject into the arm (:mod:`assistive_drake.safety`: encoder freeze or
+    offset, actuator limp or torque loss)."""
+    health: typing.Optional[JointHealthParams] = None
+    """The arm's joint health monitor in the station (none: no monitor)."""
     source: str = ""
     """Path of the file it was loaded from (set by :func:`load_scenario`, not in the file)."""
 
@@ -202,6 +208,9 @@ def _check_values(s: Scenario, where: str) -> None:
                  low=0.0)
     check_number(where, "recording.publish_period", s.recording.publish_period,
                  low=0.0, low_open=True)
+    check_faults(s.faults, where)
+    if s.health is not None:
+        s.health.check(where, "health")
     pc = s.plant_config
     check_number(where, "plant_config.time_step", pc.time_step, low=0.0, low_open=True,
                  high=0.1)

@@ -11,6 +11,7 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 
 from ..base import BaseMotionTorque
+from ..safety import ActuatorFaults, EncoderFaults, JointHealthMonitor, check_faults
 from ..control import (ArmControlKernel, ArmControlKernelParams,
                        CartesianImpedanceController, CollisionDetector, DesiredPoseIntegrator,
                        JointHoldController, MomentumObserver, TcpKinematics,
@@ -74,14 +75,23 @@ def add_arm_driver(builder: DiagramBuilder, station, config: ArmDriver) -> Drive
                                 f"expected {robot.num_positions()} numbers (one per joint), "
                                 f"got {len(params.detector.contact_threshold)}")
         applied = plant.get_net_actuation_output_port(arm)
+        encoder, commanded = _add_faults(builder, station, robot.num_positions(), state,
+                                         actuation)
         if params.fused:
-            ports = _add_fused_kernel(builder, robot, state, actuation, applied, q0, params)
+            ports = _add_fused_kernel(builder, robot, encoder, commanded, applied, q0, params)
         else:
-            ports = wire_control_kernel(builder, robot, state, actuation, applied, q0,
+            ports = wire_control_kernel(builder, robot, encoder, commanded, applied, q0,
                                         params).ports()
         if _rides_on_base(station):
-            _add_base_motion(builder, station, ports, params.integrator.period)
+            _add_base_motion(builder, station, ports, encoder, params.integrator.period)
+        ports.outputs["encoder_state"] = encoder
+        ports.outputs["motor_torque"] = applied
+        if station.scenario.health is not None:
+            _add_health_monitor(builder, station.scenario.health, robot, ports)
     else:
+        if station.scenario.faults or station.scenario.health is not None:
+            raise ScenarioError(f"{where}: faults, health: the arm's faults and its health "
+                                f"monitor need drivers.arm.kernel (this arm is held)")
         n = robot.num_positions()
         if len(config.hold.damping) != n:
             raise ScenarioError(f"{where}: drivers.arm.hold.damping: expected {n} numbers "
@@ -113,7 +123,45 @@ def _rides_on_base(station) -> bool:
     ).model_instance() == base
 
 
-def _add_base_motion(builder, station, ports: DriverPorts, period: float) -> None:
+def _add_faults(builder, station, n: int, state, actuation):
+    """The scenario's arm faults between the plant and the kernel: (what the kernel reads,
+    where its torque goes) — the plant's ports themselves when there are none."""
+    faults = station.scenario.faults
+    check_faults(faults, station.scenario.source, n)
+    if any(f.kind in ("encoder_freeze", "encoder_offset") for f in faults):
+        encoders = builder.AddNamedSystem("encoder_faults", EncoderFaults(
+            faults, n, station.scenario.plant_config.time_step))
+        builder.Connect(state, encoders.get_input_port_state())
+        state = encoders.get_output_port_encoder_state()
+    if any(f.kind in ("actuator_limp", "torque_loss") for f in faults):
+        motors = builder.AddNamedSystem("actuator_faults", ActuatorFaults(faults, n))
+        builder.Connect(motors.get_output_port_applied(), actuation)
+        actuation = motors.get_input_port_commanded()
+    return state, actuation
+
+
+def _add_health_monitor(builder, params, robot, ports: DriverPorts) -> None:
+    """The joint health monitor on what the kernel reads and commands and what the motors
+    give; exports ``fault``, ``faulty_joint``, ``joint_status``, ``health_residual``,
+    ``fuzzy_output`` and the input ``health_reset``."""
+    monitor = builder.AddNamedSystem("joint_health_monitor",
+                                     JointHealthMonitor(robot, params))
+    builder.Connect(ports.outputs["encoder_state"], monitor.get_input_port_encoder_state())
+    builder.Connect(ports.outputs["actuation"], monitor.get_input_port_commanded_torque())
+    builder.Connect(ports.outputs["motor_torque"], monitor.get_input_port_motor_torque())
+    payload = ports.inputs["payload_kg"]
+    ports.inputs["payload_kg"] = (payload if isinstance(payload, list) else [payload]) + [
+        monitor.get_input_port_payload_kg()]
+    ports.inputs["health_reset"] = monitor.get_input_port_reset()
+    for name, port in (("fault", "fault"), ("faulty_joint", "faulty_joint"),
+                       ("joint_status", "joint_status"), ("health_residual", "residual"),
+                       ("fuzzy_output", "fuzzy_output")):
+        ports.outputs[name] = monitor.GetOutputPort(port)
+    ports.systems["joint_health_monitor"] = monitor
+
+
+def _add_base_motion(builder, station, ports: DriverPorts, arm_state,
+                     period: float) -> None:
     """The arm's model on the moving base: :class:`BaseMotionTorque` into the kernel's
     impedance and observer (one system or two), the payload input to it as well."""
     from ..station import make_robot_plant
@@ -121,8 +169,7 @@ def _add_base_motion(builder, station, ports: DriverPorts, period: float) -> Non
     torque = builder.AddNamedSystem("base_motion_torque", BaseMotionTorque(
         make_robot_plant(station, hand_joints=False, payload_frame="tcp", planar_base=True),
         period))
-    builder.Connect(plant.get_state_output_port(station.arm),
-                    torque.get_input_port_arm_state())
+    builder.Connect(arm_state, torque.get_input_port_arm_state())
     builder.Connect(plant.get_state_output_port(station.roles["base"]),
                     torque.get_input_port_base_state())
     for system in ports.systems.values():

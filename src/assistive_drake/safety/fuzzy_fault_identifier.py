@@ -1,0 +1,143 @@
+"""Fuzzy identification of a joint's health (Vanderbilt report §4.3): memberships and rules
+as data, Mamdani inference, centroid of the output singletons."""
+
+# No `from __future__ import annotations`: the typed loader reads the real field types.
+import dataclasses
+import math
+import typing
+
+from ..validation import ScenarioError, check_number
+
+__all__ = ["FaultRule", "FuzzyFaultParams", "HEALTHY", "SENSOR_FAILURE", "ACTUATOR_FAILURE",
+           "INPUTS", "fault_code", "identify"]
+
+HEALTHY, SENSOR_FAILURE, ACTUATOR_FAILURE = 0, 2, 4
+"""The report's output values: healthy 0, sensor failure 2, actuator failure 4."""
+
+INPUTS = ("residual", "encoder_rate", "model_rate", "motor_torque", "torque_deficit")
+"""Per joint: r = q_encoder − q_model (rad), q̇ from the encoder and from the model
+(rad/s), the measured motor torque and |commanded − measured| torque, both as fractions of
+the joint's effort limit."""
+
+_BIG = 1e9
+
+
+def _default_memberships():
+    nz_rate = [-0.02, -0.005, 0.005, 0.02]
+    return {
+        "residual": {"LN": [-_BIG, -_BIG, -0.02, -0.01], "N": [-0.02, -0.01, -0.004, -0.002],
+                     "NZ": [-0.004, -0.002, 0.002, 0.004], "P": [0.002, 0.004, 0.01, 0.02],
+                     "LP": [0.01, 0.02, _BIG, _BIG]},
+        "encoder_rate": {"N": [-_BIG, -_BIG, -0.02, -0.005], "NZ": nz_rate,
+                         "P": [0.005, 0.02, _BIG, _BIG]},
+        "model_rate": {"N": [-_BIG, -_BIG, -0.02, -0.005], "NZ": nz_rate,
+                       "P": [0.005, 0.02, _BIG, _BIG]},
+        "motor_torque": {"N": [-_BIG, -_BIG, -0.01, -0.002], "NZ": [-0.01, -0.002, 0.002, 0.01],
+                         "P": [0.002, 0.01, _BIG, _BIG]},
+        "torque_deficit": {"NZ": [-_BIG, -_BIG, 0.02, 0.05], "L": [0.02, 0.05, _BIG, _BIG]},
+    }
+
+
+@dataclasses.dataclass(frozen=True)
+class FaultRule:
+    """IF every input of ``when`` is in one of its sets (min over inputs, max over a list)
+    THEN ``then`` (an output name)."""
+    when: typing.Dict[str, typing.List[str]] = dataclasses.field(default_factory=dict)
+    then: str = "healthy"
+
+
+def _default_rules():
+    large, moving = ["LN", "LP"], ["N", "P"]
+    return [
+        FaultRule({"residual": ["NZ"]}, "healthy"),
+        FaultRule({"residual": moving}, "healthy"),
+        # The encoder stands still while the model (driven by the commanded torque) moves.
+        FaultRule({"residual": large, "encoder_rate": ["NZ"], "model_rate": moving},
+                  "sensor"),
+        # The joint moves where the model does not, and the motor gives no torque...
+        FaultRule({"residual": large, "encoder_rate": moving, "motor_torque": ["NZ"]},
+                  "actuator"),
+        # ... or less than commanded.
+        FaultRule({"residual": large, "encoder_rate": moving, "torque_deficit": ["L"]},
+                  "actuator"),
+    ]
+
+
+@dataclasses.dataclass(frozen=True)
+class FuzzyFaultParams:
+    """``health.fuzzy``: the memberships (trapezoids [a, b, c, d]; a = b or c = d for a
+    shoulder; b = c for a triangle) of each input, the rules and the output singletons."""
+    memberships: typing.Dict[str, typing.Dict[str, typing.List[float]]] = dataclasses.field(
+        default_factory=_default_memberships)
+    rules: typing.List[FaultRule] = dataclasses.field(default_factory=_default_rules)
+    outputs: typing.Dict[str, float] = dataclasses.field(
+        default_factory=lambda: {"healthy": float(HEALTHY), "sensor": float(SENSOR_FAILURE),
+                                 "actuator": float(ACTUATOR_FAILURE)})
+
+    def check(self, where: str, key: str) -> None:
+        for name, sets in self.memberships.items():
+            if name not in INPUTS:
+                raise ScenarioError(f"{where}: {key}.memberships.{name}: unknown input "
+                                    f"(expected one of {', '.join(INPUTS)})")
+            for label, abcd in sets.items():
+                if len(abcd) != 4 or not all(math.isfinite(x) for x in abcd) or \
+                        not abcd[0] <= abcd[1] <= abcd[2] <= abcd[3]:
+                    raise ScenarioError(f"{where}: {key}.memberships.{name}.{label}: expected "
+                                        f"4 finite numbers a <= b <= c <= d, got {abcd}")
+        for name, value in self.outputs.items():
+            check_number(where, f"{key}.outputs.{name}", value)
+        for i, rule in enumerate(self.rules):
+            if rule.then not in self.outputs:
+                raise ScenarioError(f"{where}: {key}.rules[{i}].then: {rule.then!r} is not an "
+                                    f"output (expected one of {', '.join(self.outputs)})")
+            if not rule.when:
+                raise ScenarioError(f"{where}: {key}.rules[{i}].when: a rule needs a condition")
+            for name, labels in rule.when.items():
+                sets = self.memberships.get(name)
+                if sets is None:
+                    raise ScenarioError(f"{where}: {key}.rules[{i}].when.{name}: no "
+                                        f"memberships for input {name!r}")
+                for label in labels:
+                    if label not in sets:
+                        raise ScenarioError(f"{where}: {key}.rules[{i}].when.{name}: no set "
+                                            f"{label!r} (sets: {', '.join(sets)})")
+
+
+def _mu(x: float, abcd) -> float:
+    a, b, c, d = abcd
+    if not (a <= x <= d):  # NaN is in no set
+        return 0.0
+    if x < b:
+        return (x - a) / (b - a)
+    if x > c:
+        return (d - x) / (d - c)
+    return 1.0
+
+
+def identify(params: FuzzyFaultParams, inputs: dict) -> float:
+    """The centroid Σ wᵢ yᵢ / Σ wᵢ of the output singletons, each rule firing with
+    w = min over its inputs of the max membership of its sets (Mamdani; for singleton
+    outputs the centroid of the clipped sets). No rule firing: the healthy output."""
+    total = weight = 0.0
+    memberships = params.memberships
+    for rule in params.rules:
+        w = 1.0
+        for name, labels in rule.when.items():
+            x = inputs[name]
+            w = min(w, max(_mu(x, memberships[name][label]) for label in labels))
+            if w == 0.0:
+                break
+        if w > 0.0:
+            total += w * params.outputs[rule.then]
+            weight += w
+    return total / weight if weight > 0 else params.outputs.get("healthy", 0.0)
+
+
+def fault_code(y: float) -> int:
+    """The output value → healthy 0 (y < 1), sensor failure 2 (1 <= y < 3), actuator
+    failure 4 (y >= 3)."""
+    if y >= 3.0:
+        return ACTUATOR_FAILURE
+    if y >= 1.0:
+        return SENSOR_FAILURE
+    return HEALTHY

@@ -1,0 +1,70 @@
+"""The joint health monitor in the station (``health:``): its ports, no false alarm over the
+whole reach scenario (free motion, the wall, the table contact), and a limp shoulder or elbow
+identified as an actuator failure of that joint within 100 ms."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from assistive_drake import build_diagram, load_scenario
+from assistive_drake.safety import (ACTUATOR_FAILURE, HEALTHY, FaultConfig, JointHealthMonitor,
+                                    JointHealthParams)
+from assistive_drake.station import make_robot_plant, make_station
+
+
+def with_health(faults=()):
+    s = load_scenario("reach")
+    return dataclasses.replace(s, health=JointHealthParams(), faults=list(faults),
+                               recording=dataclasses.replace(s.recording, html=False))
+
+
+def test_ports():
+    monitor = JointHealthMonitor(make_robot_plant(make_station(load_scenario("reach")),
+                                                  hand_joints=False, payload_frame="tcp"))
+    assert [monitor.get_input_port(i).get_name() for i in range(monitor.num_input_ports())] \
+        == ["encoder_state", "commanded_torque", "motor_torque", "payload_kg", "reset"]
+    assert [monitor.get_output_port(i).get_name()
+            for i in range(monitor.num_output_ports())] == [
+        "residual", "fuzzy_output", "joint_status", "fault", "faulty_joint"]
+    station = make_station(with_health())
+    assert {"arm.fault", "arm.faulty_joint", "arm.joint_status", "arm.health_residual",
+            "arm.fuzzy_output", "arm.encoder_state"} <= set(station.output_names())
+    assert "arm.health_reset" in station.input_names()
+
+
+def run(scenario, duration):
+    built = build_diagram(scenario)
+    station = built.station
+    context = built.create_context()
+    simulator = Simulator(built.diagram, context)
+    simulator.Initialize()
+    sc = station.diagram.GetMyContextFromRoot(context)
+    first, peak = None, 0.0
+    while context.get_time() < duration - 1e-9:
+        simulator.AdvanceTo(context.get_time() + 0.01)
+        peak = max(peak, float(np.abs(station.output("arm.health_residual").Eval(sc)).max()))
+        fault = station.output("arm.fault").Eval(sc)[0]
+        if fault != HEALTHY and first is None:
+            first = (context.get_time(), fault, station.output("arm.faulty_joint").Eval(sc)[0])
+    return first, peak
+
+
+@pytest.mark.slow
+def test_no_false_alarm_over_the_reach_scenario():
+    first, peak = run(with_health(), 12.0)
+    print(f"\nreach, healthy: largest residual {1e3 * peak:.1f} mrad")
+    assert first is None, first
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("joint", [1, 3])
+def test_a_limp_joint_is_an_actuator_failure_within_100_ms(joint):
+    first, _ = run(with_health([FaultConfig("actuator_limp", joint=joint, at=1.0)]), 1.3)
+    assert first is not None
+    t, code, faulty = first
+    print(f"\nlimp joint {joint}: actuator failure of joint {faulty:.0f} after "
+          f"{1e3 * (t - 1.0):.0f} ms")
+    assert code == ACTUATOR_FAILURE and faulty == joint
+    assert t - 1.0 <= 0.1
