@@ -146,6 +146,7 @@ def _plot(figures: list[dict], path: Path) -> None:
     ax = fig.add_subplot()
     ax.barh([label for label, _ in bars][::-1], [v for _, v in bars][::-1], color="tab:blue")
     ax.axvline(1.0, color="k", linewidth=0.8)
-    ax.set_xlabel("ratio (measured within one run)")
+    ax.set_xscale("log")  # the tracker/Haar ratio is ~30, the others ~1-3
+    ax.set_xlabel("ratio (measured within one run; log scale)")
     ax.set_title("assistive-drake bench")
     fig.savefig(path, dpi=120)
