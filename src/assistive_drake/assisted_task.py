@@ -256,6 +256,8 @@ def build_task(scenario: AssistedTaskScenario, meshcat, default_subgoals: dict) 
                          ("grasp_state", station.output("hand.grasp_state")),
                          ("p_WObject", p_obj.get_output_port_p_WF())):
         builder.Connect(source, planner.GetInputPort(port))
+    if "arm.fault" in station.output_names():  # the scenario has a health monitor
+        builder.Connect(station.output("arm.fault"), planner.get_input_port_fault())
     builder.Connect(planner.get_output_port_V_WT_commanded(), station.input("arm.V_WT_commanded"))
     builder.Connect(planner.get_output_port_hand_command(), station.input("hand.command"))
     builder.Connect(planner.get_output_port_payload_kg(), station.input("arm.payload_kg"))

@@ -30,7 +30,7 @@ PARAMS = PlannerParams(dims=2, place=list(PLACE), drink_offset=DRINK_OFFSET,
 
 # Mode indices of the assisted library: 0 MOVE, 1 MOVE_WITH_OBJECT, 2 + the skill's index.
 ASSISTED = ["MOVE", "MOVE_WITH_OBJECT", "grasp", "open_failed", "lift", "drink_tilt", "drink",
-            "drink_untilt", "back_off", "release", "open", "retract"]
+            "drink_untilt", "back_off", "release", "open", "retract", "SAFE_STOP"]
 
 
 def tilted(deg, R=R_UP):
@@ -163,7 +163,7 @@ def test_ports():
               for i in range(planner.num_input_ports())]
     assert inputs == [("velocity", 2), ("trigger", 1), ("X_WT", 7), ("contact", 1),
                       ("grasp_state", 1), ("p_WObject", 3), ("p_WMouth", 3),
-                      ("sudden_motion", 1)]
+                      ("sudden_motion", 1), ("fault", 1), ("reset", 1)]
     outputs = [(planner.get_output_port(i).get_name(), planner.get_output_port(i).size())
                for i in range(planner.num_output_ports())]
     assert outputs == [("V_WT_commanded", 6), ("hand_command", 2), ("payload_kg", 1),
@@ -592,7 +592,8 @@ def test_manual_library_toggles_the_hand():
     params = PlannerParams(dims=3, place=list(PLACE), period=PERIOD)
     run = Run("manual", params=params, mouth=False, sudden=False,
               X_WT=pose([0.2, 0.5, 1.0]))  # anywhere: the manual trigger needs no target
-    assert run.planner.mode_names == ["MOVE", "MOVE_WITH_OBJECT", "close", "hold", "open"]
+    assert run.planner.mode_names == ["MOVE", "MOVE_WITH_OBJECT", "close", "hold", "open",
+                                      "SAFE_STOP"]
     run.step(2)
     assert run.suggestion == "close"
     run.pulse()
@@ -686,3 +687,53 @@ def test_an_added_skill_runs_without_code_changes(tmp_path):
     run.pulse()
     assert run.mode == "release"
     assert run.last == PlannerTransition(run.t, "wave", "release", "user: trigger")
+
+
+# SAFE_STOP ------------------------------------------------------------------------------------
+@pytest.mark.parametrize("code, kind", [(4.0, "actuator failure"), (2.0, "sensor failure")])
+def test_a_fault_mid_lift_stops_the_arm_and_keeps_the_grasp(code, kind):
+    run = Run(fault=[0.0], reset=[0.0])
+    to_lift(run)
+    hand, payload = run.out("hand_command"), run.out("payload_kg")
+    run.step(1, fault=[code])
+    assert run.mode == "SAFE_STOP" and run.last.cause == f"sensor: {kind}"
+    assert (run.last.source, run.last.target) == ("lift", "SAFE_STOP")
+    np.testing.assert_array_equal(run.out("V_WT_commanded"), np.zeros(6))
+    np.testing.assert_array_equal(run.out("hand_command"), hand)  # still grasping
+    assert run.out("payload_kg")[0] == pytest.approx(payload[0], abs=0.2)
+    assert run.out("suggestion")[0] == -2.0 and run.out("release_block")[0] == 0.0
+    # The fault going away, triggers, hostile velocities: it stays stopped.
+    run.step(5, fault=[0.0])
+    run.pulse()
+    run.step(3, velocity=[np.nan, 1e9])
+    assert run.mode == "SAFE_STOP"
+    np.testing.assert_array_equal(run.out("V_WT_commanded"), np.zeros(6))
+    # A held reset leaves it once (a rising edge), to free control with the object.
+    run.step(1, reset=[1.0])
+    assert run.mode == "MOVE_WITH_OBJECT" and run.last.cause == "user: reset"
+    run.step(3)
+    assert run.mode == "MOVE_WITH_OBJECT"
+
+
+def test_a_fault_in_free_control_and_non_finite_fault_values():
+    run = Run(fault=[np.nan], reset=[0.0])
+    run.step(3)
+    assert run.mode == "MOVE"  # NaN is not a fault code: ignored
+    run.step(1, fault=[4.0], velocity=[0.1, 0.1])
+    assert run.mode == "SAFE_STOP"
+    np.testing.assert_array_equal(run.out("V_WT_commanded"), np.zeros(6))
+    run.step(1, reset=[np.inf])  # not a finite reset: ignored
+    assert run.mode == "SAFE_STOP"
+    run.step(1, reset=[1.0], fault=[4.0])  # a reset while the fault persists: stays
+    assert run.mode == "SAFE_STOP"
+    run.step(1, fault=[0.0])  # reset still held: no new edge
+    assert run.mode == "SAFE_STOP"
+    run.step(1, reset=[0.0])
+    run.step(1, reset=[1.0])
+    assert run.mode == "MOVE" and run.last.cause == "user: reset"
+
+
+def test_without_the_fault_input_nothing_changes():
+    run = Run()
+    to_lift(run)
+    assert "SAFE_STOP" not in [t.target for t in run.transitions]

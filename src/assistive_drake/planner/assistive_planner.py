@@ -18,11 +18,13 @@ from ..validation import ScenarioError, check_number
 from .skills import FREE, Skill, SkillLibrary
 
 __all__ = ["AssistivePlanner", "FREE_MODES", "PlannerEvent", "PlannerParams",
-           "PlannerTransition"]
+           "PlannerTransition", "SAFE_STOP"]
 
 _log = logging.getLogger(__name__)
 
 FREE_MODES = ("MOVE", "MOVE_WITH_OBJECT")
+SAFE_STOP = "SAFE_STOP"
+"""The mode a fault of the arm leaves only by an explicit reset."""
 """Mode 0: free velocity control, hand empty; mode 1: free control holding the object."""
 
 
@@ -105,6 +107,8 @@ class AssistivePlanner(LeafSystem):
         - p_WObject
         - p_WMouth (optional)
         - sudden_motion (optional)
+        - fault (optional)
+        - reset (optional)
         output_ports:
         - V_WT_commanded
         - hand_command
@@ -115,7 +119,14 @@ class AssistivePlanner(LeafSystem):
         - targets
 
     Modes: 0 ``MOVE`` (free control, hand empty), 1 ``MOVE_WITH_OBJECT`` (free control,
-    holding), 2 + i the library's skill i. Every ``period`` (50 Hz):
+    holding), 2 + i the library's skill i, and last ``SAFE_STOP``. Every ``period`` (50 Hz):
+
+    * A non-zero ``fault`` (the arm's health monitor: 2 sensor, 4 actuator failure) enters
+      ``SAFE_STOP`` from any mode: no commanded motion (the kernel holds its pose, gravity
+      compensated), the hand keeps its command (a grasped object stays grasped), the
+      payload stays, and ``suggestion`` is −2 (the user's feedback: stopped). Only a rising
+      ``reset`` while ``fault`` is 0 (the monitor reset first) leaves it, to free control;
+      triggers and the decoded velocity are ignored.
 
     * In a free mode the decoded ``velocity`` (``dims`` components, world; non-finite: zero,
       counted) passes to ``V_WT_commanded``; a rising ``trigger`` starts the first skill of
@@ -157,20 +168,22 @@ class AssistivePlanner(LeafSystem):
         check_number("AssistivePlanner", "object_mass", object_mass, low=0.0, high=10.0)
         self._library = library
         self._skills: list[Skill] = list(library.skills)
-        self._names = list(FREE_MODES) + [s.name for s in self._skills]
+        self._names = list(FREE_MODES) + [s.name for s in self._skills] + [SAFE_STOP]
+        self._safe = len(self._names) - 1
         self._inputs = {}
         for name, size in (("velocity", params.dims), ("trigger", 1), ("X_WT", 7),
                            ("contact", 1), ("grasp_state", 1), ("p_WObject", 3),
-                           ("p_WMouth", 3), ("sudden_motion", 1)):
+                           ("p_WMouth", 3), ("sudden_motion", 1), ("fault", 1),
+                           ("reset", 1)):
             self._inputs[name] = self.DeclareVectorInputPort(name=name, size=size)
         # [mode, t_mode, p_start (3), q_start (4), q_upright (4), hand (2), holding,
         #  t_payload, hand_closed, trigger_last, ignored, rejected, suggestion, V_skill (6),
-        #  payload fraction]
+        #  payload fraction, reset_last]
         self._S = S = dict(mode=0, t_mode=1, p_start=slice(2, 5), q_start=slice(5, 9),
                            q_up=slice(9, 13), hand=slice(13, 15), holding=15, t_payload=16,
                            closed=17, trig=18, ignored=19, rejected=20, suggestion=21,
-                           V=slice(22, 28), fraction=28)
-        x0 = np.zeros(29)
+                           V=slice(22, 28), fraction=28, reset=29)
+        x0 = np.zeros(30)
         x0[S["q_start"]] = x0[S["q_up"]] = [1.0, 0.0, 0.0, 0.0]
         x0[S["hand"]] = [float(HandMode.OPEN), 0.0]
         x0[S["t_payload"]] = -1e9
@@ -245,6 +258,12 @@ class AssistivePlanner(LeafSystem):
     def get_input_port_sudden_motion(self):
         return self._inputs["sudden_motion"]
 
+    def get_input_port_fault(self):
+        return self._inputs["fault"]
+
+    def get_input_port_reset(self):
+        return self._inputs["reset"]
+
     def get_output_port_V_WT_commanded(self):
         return self._outputs["V_WT_commanded"]
 
@@ -301,6 +320,14 @@ class AssistivePlanner(LeafSystem):
             output.SetFromVector(self._x(context)[part])
         return calc
 
+    def _optional(self, context, name: str) -> float:
+        """An optional scalar input's value (0 while unconnected or non-finite)."""
+        port = self._inputs[name]
+        if not port.HasValue(context):
+            return 0.0
+        value = float(port.Eval(context)[0])
+        return value if math.isfinite(value) else 0.0
+
     def _free_velocity(self, context) -> np.ndarray | None:
         v = self._inputs["velocity"].Eval(context)
         if not np.all(np.isfinite(v)):
@@ -319,7 +346,8 @@ class AssistivePlanner(LeafSystem):
 
     def _calc_release(self, context, output):
         mode = int(self._x(context)[0])
-        output.SetAtIndex(0, 1.0 if mode >= 2 and self._skills[mode - 2].release_block else 0.0)
+        output.SetAtIndex(0, 1.0 if 2 <= mode < self._safe
+                          and self._skills[mode - 2].release_block else 0.0)
 
     def _calc_payload(self, context, output):
         mass = context.get_numeric_parameter(self._mass).GetAtIndex(0)
@@ -430,8 +458,9 @@ class AssistivePlanner(LeafSystem):
         x[S["t_mode"]] = t
         x[S["p_start"]] = X_WT[4:7]
         x[S["q_start"]] = X_WT[:4]
-        if index < 0:
-            x[S["mode"]] = 1.0 if x[S["holding"]] > 0.5 else 0.0
+        if index < 0 or index == self._safe:  # free control, or stopped: no motion
+            x[S["mode"]] = float(index) if index == self._safe else (
+                1.0 if x[S["holding"]] > 0.5 else 0.0)
             x[S["V"]] = 0.0
             return
         x[S["mode"]] = 2.0 + index
@@ -461,7 +490,15 @@ class AssistivePlanner(LeafSystem):
         mode = int(x[S["mode"]])
         source = self._names[mode]
         change = None
-        if mode < 2:
+        fault = self._optional(context, "fault")
+        reset = self._optional(context, "reset") >= 0.5
+        if mode == self._safe:
+            if reset and x[S["reset"]] < 0.5 and fault == 0:
+                change = (-1, "user: reset")
+        elif fault != 0:
+            kind = {2: "sensor failure", 4: "actuator failure"}.get(int(fault), "fault")
+            change = (self._safe, f"sensor: {kind}")
+        elif mode < 2:
             if self._free_velocity(context) is None:
                 x[S["rejected"]] += 1
             if trigger:
@@ -483,10 +520,11 @@ class AssistivePlanner(LeafSystem):
             else:
                 target, cause = found
                 change = (-1 if target == FREE else self._library.index(target), cause)
+        x[S["reset"]] = 1.0 if reset else 0.0
         if change is not None:
             index, cause = change
             self._start(x, index, t, X_WT)
-            if index >= 0:
+            if 0 <= index < len(self._skills):
                 x[S["V"]] = self._motion(self._skills[index], x, X_WT)[0]
             target = self._names[int(x[S["mode"]])]
             next_state.get_mutable_abstract_state(self._records).set_value(
@@ -495,7 +533,9 @@ class AssistivePlanner(LeafSystem):
         # The payload is the planner's (50 Hz) output: sampled at its updates, it changes the
         # kernel's model (and invalidates its kinematics) only then.
         x[S["fraction"]] = self._payload_fraction(x, t + self._params.period)
-        if x[S["mode"]] < 2:
+        if x[S["mode"]] == self._safe:
+            x[S["suggestion"]] = -2.0
+        elif x[S["mode"]] < 2:
             x[S["suggestion"]] = self._applicable(context, x)
         else:
             skill = self._skills[int(x[S["mode"]]) - 2]

@@ -15,6 +15,9 @@ from .fuzzy_fault_identifier import (ACTUATOR_FAILURE, HEALTHY, SENSOR_FAILURE,
 
 __all__ = ["JointHealthMonitor", "JointHealthParams"]
 
+_MAX_RATE = 100.0
+"""rad/s: a model joint faster than this has diverged."""
+
 
 @dataclasses.dataclass(frozen=True)
 class JointHealthParams:
@@ -164,7 +167,9 @@ class JointHealthMonitor(LeafSystem):
         n, h, robot = self._n, self._params.period, self._robot
         model = context.get_discrete_state(self._model).value()
         verdict = context.get_discrete_state(self._verdict).value()
-        healthy = verdict[4 * n] == HEALTHY and not np.any(verdict[n:2 * n] >= 0.5)
+        if verdict[4 * n] != HEALTHY:  # latched: the model's work is done (it would only
+            return                      # drift off, open loop)
+        healthy = not np.any(verdict[n:2 * n] >= 0.5)
         if healthy and model[2 * n] + 0.5 * h >= self._params.window_s:
             self._restart(context, discrete_state)
             return
@@ -175,8 +180,12 @@ class JointHealthMonitor(LeafSystem):
         tau = robot.Bt.T @ self._commanded.Eval(context)
         a = np.linalg.solve(k.M, tau - k.Cv - k.g - robot.joint_damping * v)
         v = v + h * a
+        q = q + h * v
+        if not (np.all(np.isfinite(q)) and np.all(np.abs(v) < _MAX_RATE)):
+            self._restart(context, discrete_state)  # a diverged model restarts, never NaN
+            return
         discrete_state.get_mutable_vector(self._model).SetFromVector(
-            np.concatenate([q + h * v, v, [model[2 * n] + h]]))
+            np.concatenate([q, v, [model[2 * n] + h]]))
 
     def _identify(self, context, discrete_state):
         n, p = self._n, self._params
