@@ -29,7 +29,10 @@ def _default_memberships():
                      "NZ": [-0.004, -0.002, 0.002, 0.004], "P": [0.002, 0.004, 0.01, 0.02],
                      "LP": [0.01, 0.02, _BIG, _BIG]},
         "encoder_rate": {"N": [-_BIG, -_BIG, -0.02, -0.005], "NZ": nz_rate,
-                         "P": [0.005, 0.02, _BIG, _BIG]},
+                         "P": [0.005, 0.02, _BIG, _BIG],
+                         # A stuck reading: no change at all (a moving or merely slow
+                         # joint's encoder always changes a little).
+                         "Z": [-2e-6, -1e-6, 1e-6, 2e-6]},
         "model_rate": {"N": [-_BIG, -_BIG, -0.02, -0.005], "NZ": nz_rate,
                        "P": [0.005, 0.02, _BIG, _BIG]},
         "motor_torque": {"N": [-_BIG, -_BIG, -0.01, -0.002], "NZ": [-0.01, -0.002, 0.002, 0.01],
@@ -51,8 +54,8 @@ def _default_rules():
     return [
         FaultRule({"residual": ["NZ"]}, "healthy"),
         FaultRule({"residual": moving}, "healthy"),
-        # The encoder stands still while the model (driven by the commanded torque) moves.
-        FaultRule({"residual": large, "encoder_rate": ["NZ"], "model_rate": moving},
+        # The encoder is stuck while the model (driven by the commanded torque) moves.
+        FaultRule({"residual": large, "encoder_rate": ["Z"], "model_rate": moving},
                   "sensor"),
         # The joint moves where the model does not, and the motor gives no torque...
         FaultRule({"residual": large, "encoder_rate": moving, "motor_torque": ["NZ"]},
