@@ -24,7 +24,8 @@ def test_ports():
     monitor = JointHealthMonitor(make_robot_plant(make_station(load_scenario("reach")),
                                                   hand_joints=False, payload_frame="tcp"))
     assert [monitor.get_input_port(i).get_name() for i in range(monitor.num_input_ports())] \
-        == ["encoder_state", "commanded_torque", "motor_torque", "payload_kg", "reset"]
+        == ["encoder_state", "commanded_torque", "motor_torque", "payload_kg", "reset",
+            "external_torque"]
     assert [monitor.get_output_port(i).get_name()
             for i in range(monitor.num_output_ports())] == [
         "residual", "fuzzy_output", "joint_status", "fault", "faulty_joint"]
@@ -68,3 +69,24 @@ def test_a_limp_joint_is_an_actuator_failure_within_100_ms(joint):
           f"{1e3 * (t - 1.0):.0f} ms")
     assert code == ACTUATOR_FAILURE and faulty == joint
     assert t - 1.0 <= 0.1
+
+
+@pytest.mark.slow
+def test_no_false_alarm_over_two_drinking_trials_with_the_default_participant():
+    """The main job's participant, sessions 0 and 1, each trial to its end (over 60 s of
+    task motion together): the monitor stays healthy and the planner never stops."""
+    from assistive_drake.simulate import simulate
+    total = 0.0
+    for seed in (0, 1):
+        s = load_scenario("drinking")
+        s = dataclasses.replace(s, health=JointHealthParams(),
+                                simulation=dataclasses.replace(s.simulation, seed=seed))
+        built = build_diagram(s)
+        result = simulate(built, progress=False, record=False)
+        m = result.metrics
+        sc = built.station.diagram.GetMyContextFromRoot(result.simulator.get_context())
+        assert built.station.output("arm.fault").Eval(sc)[0] == HEALTHY, seed
+        assert "SAFE_STOP" not in [t for _, _, t, _ in m["transitions"]], seed
+        total += m["sim_time_s"]
+    print(f"\ndrinking, sessions 0 and 1: {total:.1f} s of task, no false alarm")
+    assert total >= 60.0

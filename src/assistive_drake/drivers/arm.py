@@ -149,6 +149,7 @@ def _add_health_monitor(builder, params, robot, ports: DriverPorts) -> None:
     builder.Connect(ports.outputs["encoder_state"], monitor.get_input_port_encoder_state())
     builder.Connect(ports.outputs["actuation"], monitor.get_input_port_commanded_torque())
     builder.Connect(ports.outputs["motor_torque"], monitor.get_input_port_motor_torque())
+    builder.Connect(ports.outputs["external_torque"], monitor.get_input_port_external_torque())
     payload = ports.inputs["payload_kg"]
     ports.inputs["payload_kg"] = (payload if isinstance(payload, list) else [payload]) + [
         monitor.get_input_port_payload_kg()]

@@ -57,6 +57,7 @@ class JointHealthMonitor(LeafSystem):
         - motor_torque
         - payload_kg (optional)
         - reset (optional)
+        - external_torque (optional)
         output_ports:
         - residual
         - fuzzy_output
@@ -65,9 +66,11 @@ class JointHealthMonitor(LeafSystem):
         - faulty_joint
 
     The model is the arm's controller plant, integrated every ``period`` h from the torque
-    the controller commanded (semi-implicit Euler; B the joint damping)::
+    the controller commanded and the load known at its last restart, τ_L (the kernel's
+    ``external_torque`` estimate then: a held bottle's offset, a contact; semi-implicit
+    Euler; B the joint damping)::
 
-        q̈_m = M(q_m)⁻¹ (τ_cmd − C(q_m, q̇_m) q̇_m − g(q_m) − B q̇_m)
+        q̈_m = M(q_m)⁻¹ (τ_cmd + τ_L − C(q_m, q̇_m) q̇_m − g(q_m) − B q̇_m)
         q̇_m ← q̇_m + h q̈_m,   q_m ← q_m + h q̇_m,   r = q_encoder − q_m
 
     and restarted from the encoders every ``window_s`` while every joint is healthy (the
@@ -107,7 +110,9 @@ class JointHealthMonitor(LeafSystem):
         self._reset = self.DeclareVectorInputPort(name="reset", size=1)
         # The model: [q_m, q̇_m, time since its restart]; the verdicts: [residual, y,
         # consecutive count, status] per joint, then [fault, faulty joint].
-        self._model = self.DeclareDiscreteState(num_state_variables=2 * n + 1)
+        self._external = self.DeclareVectorInputPort(name="external_torque", size=n)
+        # [q_m, q̇_m, time since the restart, the load known at the restart (n)]
+        self._model = self.DeclareDiscreteState(num_state_variables=3 * n + 1)
         self._verdict = self.DeclareDiscreteState(
             np.concatenate([np.zeros(4 * n), [HEALTHY, -1.0]]))
         for name, size, part in (("residual", n, slice(0, n)),
@@ -140,6 +145,9 @@ class JointHealthMonitor(LeafSystem):
     def get_input_port_reset(self):
         return self._reset
 
+    def get_input_port_external_torque(self):
+        return self._external
+
     def get_output_port_residual(self):
         return self.GetOutputPort("residual")
 
@@ -161,7 +169,9 @@ class JointHealthMonitor(LeafSystem):
 
     def _restart(self, context, discrete_state):
         x = self._encoder.Eval(context)
-        discrete_state.get_mutable_vector(self._model).SetFromVector(np.r_[x, 0.0])
+        load = (self._external.Eval(context) if self._external.HasValue(context)
+                else np.zeros(self._n))
+        discrete_state.get_mutable_vector(self._model).SetFromVector(np.r_[x, 0.0, load])
 
     def _step_model(self, context, discrete_state):
         n, h, robot = self._n, self._params.period, self._robot
@@ -178,14 +188,15 @@ class JointHealthMonitor(LeafSystem):
             robot.set_payload_mass(float(self._payload.Eval(context)[0]))
         k = robot.kinematics(model[:2 * n], dynamics=True, inverse=False)
         tau = robot.Bt.T @ self._commanded.Eval(context)
-        a = np.linalg.solve(k.M, tau - k.Cv - k.g - robot.joint_damping * v)
+        load = model[2 * n + 1:]
+        a = np.linalg.solve(k.M, tau + load - k.Cv - k.g - robot.joint_damping * v)
         v = v + h * a
         q = q + h * v
         if not (np.all(np.isfinite(q)) and np.all(np.abs(v) < _MAX_RATE)):
             self._restart(context, discrete_state)  # a diverged model restarts, never NaN
             return
         discrete_state.get_mutable_vector(self._model).SetFromVector(
-            np.concatenate([q, v, [model[2 * n] + h]]))
+            np.concatenate([q, v, [model[2 * n] + h], load]))
 
     def _identify(self, context, discrete_state):
         n, p = self._n, self._params
