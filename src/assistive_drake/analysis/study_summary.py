@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-__all__ = ["PAPER", "failure_reason", "markdown_table", "paper_markdown", "plot_summary", "summarize",
-           "wilson_interval", "write_summary"]
+__all__ = ["PAPER", "failure_reason", "markdown_table", "paper_markdown", "plot_summary",
+           "summarize", "wilson_interval", "write_summary"]
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:

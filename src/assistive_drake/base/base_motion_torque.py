@@ -13,11 +13,8 @@ from ..control.robot_model import RobotModel
 __all__ = ["BaseMotionTorque", "BaseMotionTorque_", "BASE_STATE_SIZE"]
 
 BASE_STATE_SIZE = 10
-"""The planar base's state: [x, y, θ, φ_L, φ_R, ẋ, ẏ, θ̇, φ̇_L, φ̇_R] (``mobile_base_planar.sdf``)."""
-
-
-def _value(x) -> float:
-    return x.value() if isinstance(x, AutoDiffXd) else float(x)
+"""The planar base's state: [x, y, θ, φ_L, φ_R, ẋ, ẏ, θ̇, φ̇_L, φ̇_R]
+(``mobile_base_planar.sdf``)."""
 
 
 @TemplateSystem.define("BaseMotionTorque_", T_list=[float, AutoDiffXd])

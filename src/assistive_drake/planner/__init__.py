@@ -13,5 +13,5 @@ from .skills import FREE, Skill, SkillExit, SkillLibrary, SkillWhen, load_librar
 __all__ = ["AssistivePlanner", "DRINKING_SUBGOALS", "FREE", "FREE_MODES", "FetchParams",
            "FetchSequencer", "MANUAL_DRINKING_SUBGOALS", "MANUAL_PICK_PLACE_SUBGOALS",
            "PICK_PLACE_SUBGOALS", "ParticipantTask", "PlannerEvent", "PlannerParams",
-           "PlannerTransition", "SAFE_STOP", "Skill", "SkillExit", "SkillLibrary", "SkillWhen", "SubGoal",
-           "Transition", "load_library"]
+           "PlannerTransition", "SAFE_STOP", "Skill", "SkillExit", "SkillLibrary", "SkillWhen",
+           "SubGoal", "Transition", "load_library"]
