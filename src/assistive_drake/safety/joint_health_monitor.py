@@ -186,10 +186,11 @@ class JointHealthMonitor(LeafSystem):
         q, v = model[:n], model[n:2 * n]
         if self._payload.HasValue(context):
             robot.set_payload_mass(float(self._payload.Eval(context)[0]))
-        k = robot.kinematics(model[:2 * n], dynamics=True, inverse=False)
+        robot.set_state(model[:2 * n])  # dynamics only: no TCP pose or Jacobian
         tau = robot.Bt.T @ self._commanded.Eval(context)
         load = model[2 * n + 1:]
-        a = np.linalg.solve(k.M, tau + load - k.Cv - k.g - robot.joint_damping * v)
+        a = np.linalg.solve(robot.mass_matrix(), tau + load - robot.coriolis() - robot.gravity()
+                            - robot.joint_damping * v)
         v = v + h * a
         q = q + h * v
         if not (np.all(np.isfinite(q)) and np.all(np.abs(v) < _MAX_RATE)):
