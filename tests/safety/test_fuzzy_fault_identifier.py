@@ -37,10 +37,19 @@ def test_the_report_s_three_cases():
 def test_partial_memberships_give_the_centroid():
     # Residual half in NZ, half in P (3 mrad): both healthy rules fire, output 0.
     assert identify(P, inputs(residual=0.003)) == 0.0
-    # Residual 16 mrad: 0.4 in P (healthy), 0.6 in LP (the sensor rule): (0.4·0 + 0.6·2) / 1.
-    y = identify(P, inputs(residual=0.016, encoder_rate=0.0, model_rate=0.2))
-    assert y == pytest.approx(1.2)
-    assert fault_code(y) == SENSOR_FAILURE
+    # A stuck encoder, the model at 8 mrad/s: 0.8 in NZ (a still joint: healthy), 0.2 in P
+    # (the stuck-while-moving rule): (0.8·0 + 0.2·2) / 1 — healthy.
+    y = identify(P, inputs(encoder_rate=0.0, model_rate=0.008))
+    assert y == pytest.approx(0.4) and fault_code(y) == HEALTHY
+    # At 14 mrad/s: 0.4 NZ, 0.6 P: 1.2, a sensor failure.
+    y = identify(P, inputs(encoder_rate=0.0, model_rate=0.014))
+    assert y == pytest.approx(1.2) and fault_code(y) == SENSOR_FAILURE
+    # A residual of 16 mrad with the encoder stuck and the model still: 0.6 in LP (a stuck
+    # encoder far from the model: sensor), the still-joint rule 1: (0 + 0.6·2) / 1.6.
+    y = identify(P, inputs(residual=0.016, encoder_rate=0.0, model_rate=0.0))
+    assert y == pytest.approx(1.2 / 1.6) and fault_code(y) == HEALTHY
+    # A moving, changing encoder 16 mrad off: 0.4 in P (healthy), nothing else fires.
+    assert identify(P, inputs(residual=0.016, encoder_rate=0.2, model_rate=0.2)) == 0.0
 
 
 def test_no_rule_and_hostile_values_are_healthy():

@@ -1,6 +1,7 @@
 """The joint health monitor in the station (``health:``): its ports, no false alarm over the
 whole reach scenario (free motion, the wall, the table contact), and a limp shoulder or elbow
-identified as an actuator failure of that joint within 100 ms."""
+identified as an actuator failure of that joint within 100 ms, a frozen encoder
+as a sensor failure within 100 ms."""
 
 import dataclasses
 
@@ -9,7 +10,8 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from assistive_drake import build_diagram, load_scenario
-from assistive_drake.safety import (ACTUATOR_FAILURE, HEALTHY, FaultConfig, JointHealthMonitor,
+from assistive_drake.safety import (ACTUATOR_FAILURE, HEALTHY, SENSOR_FAILURE,
+                                    FaultConfig, JointHealthMonitor,
                                     JointHealthParams)
 from assistive_drake.station import make_robot_plant, make_station
 
@@ -69,6 +71,22 @@ def test_a_limp_joint_is_an_actuator_failure_within_100_ms(joint):
           f"{1e3 * (t - 1.0):.0f} ms")
     assert code == ACTUATOR_FAILURE and faulty == joint
     assert t - 1.0 <= 0.1
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("joint", [0, 3, 5])
+def test_an_encoder_freeze_in_motion_is_a_sensor_failure_within_100_ms(joint):
+    """Frozen mid-reach (these joints move at 0.04, 0.17, 0.33 rad/s then): no restart from
+    the stuck reading, so the model keeps the joint moving while its encoder stands still.
+    (A joint frozen as it reverses — joint 2 then, 9 mrad/s — is identified once the model
+    moves it faster than ~14 mrad/s: 100 ms later.)"""
+    first, _ = run(with_health([FaultConfig("encoder_freeze", joint=joint, at=2.0)]), 2.3)
+    assert first is not None
+    t, code, faulty = first
+    print(f"\nfrozen encoder {joint}: sensor failure of joint {faulty:.0f} after "
+          f"{1e3 * (t - 2.0):.0f} ms")
+    assert code == SENSOR_FAILURE and faulty == joint
+    assert t - 2.0 <= 0.1
 
 
 @pytest.mark.slow

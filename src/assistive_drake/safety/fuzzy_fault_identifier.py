@@ -31,8 +31,9 @@ def _default_memberships():
         "encoder_rate": {"N": [-_BIG, -_BIG, -0.02, -0.005], "NZ": nz_rate,
                          "P": [0.005, 0.02, _BIG, _BIG],
                          # A stuck reading: no change at all (a moving or merely slow
-                         # joint's encoder always changes a little).
-                         "Z": [-2e-6, -1e-6, 1e-6, 2e-6]},
+                         # joint's encoder always changes a little), and its complement.
+                         "Z": [-2e-6, -1e-6, 1e-6, 2e-6],
+                         "CN": [-_BIG, -_BIG, -2e-6, -1e-6], "CP": [1e-6, 2e-6, _BIG, _BIG]},
         "model_rate": {"N": [-_BIG, -_BIG, -0.02, -0.005], "NZ": nz_rate,
                        "P": [0.005, 0.02, _BIG, _BIG]},
         "motor_torque": {"N": [-_BIG, -_BIG, -0.01, -0.002], "NZ": [-0.01, -0.002, 0.002, 0.01],
@@ -50,13 +51,16 @@ class FaultRule:
 
 
 def _default_rules():
-    large, moving = ["LN", "LP"], ["N", "P"]
+    large, moving, changing = ["LN", "LP"], ["N", "P"], ["CN", "CP"]
     return [
-        FaultRule({"residual": ["NZ"]}, "healthy"),
-        FaultRule({"residual": moving}, "healthy"),
-        # The encoder is stuck while the model (driven by the commanded torque) moves.
-        FaultRule({"residual": large, "encoder_rate": ["Z"], "model_rate": moving},
-                  "sensor"),
+        FaultRule({"residual": ["NZ"], "encoder_rate": changing}, "healthy"),
+        FaultRule({"residual": moving, "encoder_rate": changing}, "healthy"),
+        # A still joint whose reading does not change.
+        FaultRule({"encoder_rate": ["Z"], "model_rate": ["NZ"]}, "healthy"),
+        # The encoder is stuck while the model (driven by the commanded torque) moves —
+        # the report's "derivative of the sensor output should be zero" — or far from it.
+        FaultRule({"encoder_rate": ["Z"], "model_rate": moving}, "sensor"),
+        FaultRule({"residual": large, "encoder_rate": ["Z"]}, "sensor"),
         # The joint moves where the model does not, and the motor gives no torque...
         FaultRule({"residual": large, "encoder_rate": moving, "motor_torque": ["NZ"]},
                   "actuator"),

@@ -179,8 +179,10 @@ class JointHealthMonitor(LeafSystem):
         verdict = context.get_discrete_state(self._verdict).value()
         if verdict[4 * n] != HEALTHY:  # latched: the model's work is done (it would only
             return                      # drift off, open loop)
-        healthy = not np.any(verdict[n:2 * n] >= 0.5)
-        if healthy and model[2 * n] + 0.5 * h >= self._params.window_s:
+        # A stuck encoder (a rate of exactly zero) is no trusted state to restart from.
+        trusted = not np.any(verdict[n:2 * n] >= 0.5) and np.all(
+            self._encoder.Eval(context)[n:] != 0.0)
+        if trusted and model[2 * n] + 0.5 * h >= self._params.window_s:
             self._restart(context, discrete_state)
             return
         q, v = model[:n], model[n:2 * n]
