@@ -30,7 +30,7 @@ def test_ports():
             "external_torque"]
     assert [monitor.get_output_port(i).get_name()
             for i in range(monitor.num_output_ports())] == [
-        "residual", "fuzzy_output", "joint_status", "fault", "faulty_joint"]
+        "residual", "fuzzy_output", "joint_status", "fault", "faulty_joint", "estimated_state"]
     station = make_station(with_health())
     assert {"arm.fault", "arm.faulty_joint", "arm.joint_status", "arm.health_residual",
             "arm.fuzzy_output", "arm.encoder_state"} <= set(station.output_names())

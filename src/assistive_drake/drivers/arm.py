@@ -11,7 +11,8 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 
 from ..base import BaseMotionTorque
-from ..safety import ActuatorFaults, EncoderFaults, JointHealthMonitor, check_faults
+from ..safety import (ActuatorFaults, EncoderFaults, JointHealthMonitor, SafeStateTorque,
+                      check_faults)
 from ..control import (ArmControlKernel, ArmControlKernelParams,
                        CartesianImpedanceController, CollisionDetector, DesiredPoseIntegrator,
                        JointHoldController, MomentumObserver, TcpKinematics,
@@ -77,17 +78,23 @@ def add_arm_driver(builder: DiagramBuilder, station, config: ArmDriver) -> Drive
         applied = plant.get_net_actuation_output_port(arm)
         encoder, commanded = _add_faults(builder, station, robot.num_positions(), state,
                                          actuation)
+        health = station.scenario.health
+        safety = (_add_health_monitor(builder, health, robot, encoder, commanded, where)
+                  if health is not None else None)
+        estimated, kernel_out = ((safety.estimated_state, safety.kernel_actuation)
+                                 if safety else (encoder, commanded))
         if params.fused:
-            ports = _add_fused_kernel(builder, robot, encoder, commanded, applied, q0, params)
+            ports = _add_fused_kernel(builder, robot, estimated, kernel_out, applied, q0,
+                                      params)
         else:
-            ports = wire_control_kernel(builder, robot, encoder, commanded, applied, q0,
+            ports = wire_control_kernel(builder, robot, estimated, kernel_out, applied, q0,
                                         params).ports()
         if _rides_on_base(station):
-            _add_base_motion(builder, station, ports, encoder, params.integrator.period)
+            _add_base_motion(builder, station, ports, estimated, params.integrator.period)
         ports.outputs["encoder_state"] = encoder
         ports.outputs["motor_torque"] = applied
-        if station.scenario.health is not None:
-            _add_health_monitor(builder, station.scenario.health, robot, ports)
+        if safety:
+            safety.connect(builder, ports, applied)
     else:
         if station.scenario.faults or station.scenario.health is not None:
             raise ScenarioError(f"{where}: faults, health: the arm's faults and its health "
@@ -140,25 +147,62 @@ def _add_faults(builder, station, n: int, state, actuation):
     return state, actuation
 
 
-def _add_health_monitor(builder, params, robot, ports: DriverPorts) -> None:
-    """The joint health monitor on what the kernel reads and commands and what the motors
-    give; exports ``fault``, ``faulty_joint``, ``joint_status``, ``health_residual``,
-    ``fuzzy_output`` and the input ``health_reset``."""
+@dataclasses.dataclass
+class _Safety:
+    """The health monitor and the safe-state torque between the encoders, the kernel and
+    the motors: the kernel reads ``estimated_state`` and commands ``kernel_actuation``."""
+    monitor: JointHealthMonitor
+    safe: SafeStateTorque
+
+    @property
+    def estimated_state(self):
+        return self.monitor.get_output_port_estimated_state()
+
+    @property
+    def kernel_actuation(self):
+        return self.safe.get_input_port_kernel_actuation()
+
+    def connect(self, builder, ports: DriverPorts, applied) -> None:
+        """Wires the kernel's outputs in; exports ``fault``, ``faulty_joint``,
+        ``joint_status``, ``health_residual``, ``fuzzy_output``, ``actuation`` (what the
+        motors are commanded) and the input ``health_reset``."""
+        monitor, safe = self.monitor, self.safe
+        builder.Connect(safe.get_output_port_actuation(),
+                        monitor.get_input_port_commanded_torque())
+        builder.Connect(applied, monitor.get_input_port_motor_torque())
+        builder.Connect(ports.outputs["external_torque"],
+                        monitor.get_input_port_external_torque())
+        payload = ports.inputs["payload_kg"]
+        ports.inputs["payload_kg"] = (payload if isinstance(payload, list) else [payload]) + [
+            monitor.get_input_port_payload_kg(), safe.get_input_port_payload_kg()]
+        ports.inputs["health_reset"] = monitor.get_input_port_reset()
+        for name, port in (("fault", "fault"), ("faulty_joint", "faulty_joint"),
+                           ("joint_status", "joint_status"), ("health_residual", "residual"),
+                           ("fuzzy_output", "fuzzy_output")):
+            ports.outputs[name] = monitor.GetOutputPort(port)
+        ports.outputs["actuation"] = safe.get_output_port_actuation()
+        ports.systems.update(joint_health_monitor=monitor, safe_state_torque=safe)
+
+
+def _add_health_monitor(builder, params, robot, encoder, commanded,
+                        where: str) -> _Safety:
+    """The joint health monitor on the encoders and the safe-state torque into the motors
+    (the kernel between them is wired by :meth:`_Safety.connect`)."""
     monitor = builder.AddNamedSystem("joint_health_monitor",
                                      JointHealthMonitor(robot, params))
-    builder.Connect(ports.outputs["encoder_state"], monitor.get_input_port_encoder_state())
-    builder.Connect(ports.outputs["actuation"], monitor.get_input_port_commanded_torque())
-    builder.Connect(ports.outputs["motor_torque"], monitor.get_input_port_motor_torque())
-    builder.Connect(ports.outputs["external_torque"], monitor.get_input_port_external_torque())
-    payload = ports.inputs["payload_kg"]
-    ports.inputs["payload_kg"] = (payload if isinstance(payload, list) else [payload]) + [
-        monitor.get_input_port_payload_kg()]
-    ports.inputs["health_reset"] = monitor.get_input_port_reset()
-    for name, port in (("fault", "fault"), ("faulty_joint", "faulty_joint"),
-                       ("joint_status", "joint_status"), ("health_residual", "residual"),
-                       ("fuzzy_output", "fuzzy_output")):
-        ports.outputs[name] = monitor.GetOutputPort(port)
-    ports.systems["joint_health_monitor"] = monitor
+    for name in ("safe_stiffness", "safe_damping"):
+        if len(getattr(params, name)) != robot.num_positions():
+            raise ScenarioError(f"{where}: health.{name}: expected {robot.num_positions()} "
+                                f"numbers (one per arm joint), got {len(getattr(params, name))}")
+    safe = builder.AddNamedSystem("safe_state_torque", SafeStateTorque(
+        robot, params.safe_stiffness, params.safe_damping, params.period))
+    builder.Connect(encoder, monitor.get_input_port_encoder_state())
+    builder.Connect(monitor.get_output_port_estimated_state(),
+                    safe.get_input_port_estimated_state())
+    builder.Connect(monitor.get_output_port_fault(), safe.get_input_port_fault())
+    builder.Connect(monitor.get_output_port_faulty_joint(), safe.get_input_port_faulty_joint())
+    builder.Connect(safe.get_output_port_actuation(), commanded)
+    return _Safety(monitor, safe)
 
 
 def _add_base_motion(builder, station, ports: DriverPorts, arm_state,

@@ -5,7 +5,8 @@ from .faults import ActuatorFaults, EncoderFaults, FAULT_KINDS, FaultConfig, che
 from .fuzzy_fault_identifier import (ACTUATOR_FAILURE, HEALTHY, SENSOR_FAILURE, FaultRule,
                                      FuzzyFaultParams, fault_code, identify)
 from .joint_health_monitor import JointHealthMonitor, JointHealthParams
+from .safe_state_torque import SafeStateTorque
 
 __all__ = ["ACTUATOR_FAILURE", "ActuatorFaults", "EncoderFaults", "FAULT_KINDS", "FaultConfig",
            "FaultRule", "FuzzyFaultParams", "HEALTHY", "JointHealthMonitor",
-           "JointHealthParams", "SENSOR_FAILURE", "check_faults", "fault_code", "identify"]
+           "JointHealthParams", "SENSOR_FAILURE", "SafeStateTorque", "check_faults", "fault_code", "identify"]

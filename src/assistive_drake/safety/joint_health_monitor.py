@@ -3,6 +3,7 @@ encoder, and fuzzy identification of sensor and actuator failures (Vanderbilt re
 
 # No `from __future__ import annotations`: the typed loader reads the real field types.
 import dataclasses
+import typing
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
@@ -32,6 +33,13 @@ class JointHealthParams:
     confirm: int = 2
     """Consecutive identifications of the same fault before it is latched."""
     fuzzy: FuzzyFaultParams = dataclasses.field(default_factory=FuzzyFaultParams)
+    safe_stiffness: typing.List[float] = dataclasses.field(
+        default_factory=lambda: [20.0, 20.0, 10.0, 10.0, 2.0, 2.0, 1.0])
+    """After an actuator failure (:class:`.SafeStateTorque`): the soft joint stiffness that
+    keeps the gravity-compensated arm from wandering off its posture, N·m/rad per joint."""
+    safe_damping: typing.List[float] = dataclasses.field(
+        default_factory=lambda: [8.0, 8.0, 4.0, 4.0, 1.0, 1.0, 0.3])
+    """... and its joint damping, N·m·s/rad per joint."""
 
     def check(self, where: str, key: str) -> None:
         for name in ("period", "identify_period", "window_s"):
@@ -41,6 +49,9 @@ class JointHealthParams:
                                 f"window_s, got {self.period}, {self.identify_period}, "
                                 f"{self.window_s}")
         check_number(where, f"{key}.confirm", self.confirm, low=1)
+        for name in ("safe_stiffness", "safe_damping"):
+            for i, value in enumerate(getattr(self, name)):
+                check_number(where, f"{key}.{name}[{i}]", value, low=0.0)
         self.fuzzy.check(where, f"{key}.fuzzy")
 
 
@@ -64,6 +75,7 @@ class JointHealthMonitor(LeafSystem):
         - joint_status
         - fault
         - faulty_joint
+        - estimated_state
 
     The model is the arm's controller plant, integrated every ``period`` h from the torque
     the controller commanded and the load known at its last restart, τ_L (the kernel's
@@ -83,6 +95,12 @@ class JointHealthMonitor(LeafSystem):
     ``faulty_joint`` (−1: none); after it the other joints are not judged (the model no
     longer restarts). Only ``reset`` (> 0.5 at an identification) clears the latch and
     restarts the model.
+
+    ``estimated_state`` is what the kernel should control with: the encoders, except that a
+    joint with a latched sensor failure reads the model's q_m, q̇_m — after the latch the
+    model keeps running on the commanded torque, its other joints set to their encoders
+    every step (the arm held "on the remaining joints' model", its safe state for a sensor
+    fault). It is direct feedthrough of ``encoder_state`` only.
 
     A frozen encoder stands still while the model follows the torque the controller keeps
     commanding: residual large, encoder rate zero, model rate not (sensor, the report's
@@ -124,6 +142,9 @@ class JointHealthMonitor(LeafSystem):
                 name=name, size=size, prerequisites_of_calc={self.xd_ticket()},
                 calc=lambda context, out, part=part: out.SetFromVector(
                     context.get_discrete_state(self._verdict).value()[part]))
+        self.DeclareVectorOutputPort(
+            name="estimated_state", size=2 * n, calc=self._calc_estimated_state,
+            prerequisites_of_calc={self.xd_ticket(), self._encoder.ticket()})
         self.DeclareInitializationDiscreteUpdateEvent(update=self._restart)
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=params.period, offset_sec=0.0,
                                                 update=self._step_model)
@@ -163,6 +184,9 @@ class JointHealthMonitor(LeafSystem):
     def get_output_port_faulty_joint(self):
         return self.GetOutputPort("faulty_joint")
 
+    def get_output_port_estimated_state(self):
+        return self.GetOutputPort("estimated_state")
+
     @property
     def params(self) -> JointHealthParams:
         return self._params
@@ -177,11 +201,12 @@ class JointHealthMonitor(LeafSystem):
         n, h, robot = self._n, self._params.period, self._robot
         model = context.get_discrete_state(self._model).value()
         verdict = context.get_discrete_state(self._verdict).value()
-        if verdict[4 * n] != HEALTHY:  # latched: the model's work is done (it would only
-            return                      # drift off, open loop)
+        if verdict[4 * n] == ACTUATOR_FAILURE:  # latched: the model's work is done (it
+            return                               # would only drift off, open loop)
         # A stuck encoder (a rate of exactly zero) is no trusted state to restart from.
-        trusted = not np.any(verdict[n:2 * n] >= 0.5) and np.all(
-            self._encoder.Eval(context)[n:] != 0.0)
+        x = self._encoder.Eval(context)
+        trusted = verdict[4 * n] == HEALTHY and not np.any(verdict[n:2 * n] >= 0.5) \
+            and np.all(x[n:] != 0.0)
         if trusted and model[2 * n] + 0.5 * h >= self._params.window_s:
             self._restart(context, discrete_state)
             return
@@ -198,8 +223,21 @@ class JointHealthMonitor(LeafSystem):
         if not (np.all(np.isfinite(q)) and np.all(np.abs(v) < _MAX_RATE)):
             self._restart(context, discrete_state)  # a diverged model restarts, never NaN
             return
+        if verdict[4 * n] == SENSOR_FAILURE:  # the model stands in for the failed encoders
+            measured = verdict[3 * n:4 * n] != SENSOR_FAILURE
+            q[measured], v[measured] = x[:n][measured], x[n:][measured]
         discrete_state.get_mutable_vector(self._model).SetFromVector(
             np.concatenate([q, v, [model[2 * n] + h], load]))
+
+    def _calc_estimated_state(self, context, output):
+        n = self._n
+        x = self._encoder.Eval(context).copy()
+        verdict = context.get_discrete_state(self._verdict).value()
+        if verdict[4 * n] == SENSOR_FAILURE:
+            model = context.get_discrete_state(self._model).value()
+            failed = np.flatnonzero(verdict[3 * n:4 * n] == SENSOR_FAILURE)
+            x[failed], x[n + failed] = model[failed], model[n + failed]
+        output.SetFromVector(x)
 
     def _identify(self, context, discrete_state):
         n, p = self._n, self._params
