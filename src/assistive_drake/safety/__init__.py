@@ -9,4 +9,5 @@ from .safe_state_torque import SafeStateTorque
 
 __all__ = ["ACTUATOR_FAILURE", "ActuatorFaults", "EncoderFaults", "FAULT_KINDS", "FaultConfig",
            "FaultRule", "FuzzyFaultParams", "HEALTHY", "JointHealthMonitor",
-           "JointHealthParams", "SENSOR_FAILURE", "SafeStateTorque", "check_faults", "fault_code", "identify"]
+           "JointHealthParams", "SENSOR_FAILURE", "SafeStateTorque", "check_faults", "fault_code",
+           "identify"]

@@ -38,15 +38,15 @@ class SafeStateTorque(LeafSystem):
     posture, not where it swings: compensating gravity on every joint but one at the true q
     is not a potential field (∂²V/∂q_j∂q_i ≠ 0), and it pumps energy into the limp joint's
     swing (measured: a limp elbow holding the bottle, its swing growing 15 % per period);
-    with q̄ the arm is a damped potential system and the swing decays. K only keeps what g misses (the held bottle's offset from the TCP's
-    payload point: ~0.02 N·m on the wrist, a 1 °/s drift with damping alone) from turning
-    the arm away: 1 N·m/rad on the last joint, 20 on the shoulder, so a person pushing 10 N
-    half a metre out moves the shoulder 0.25 rad.
-    No joint is driven against the broken one any more (the Cartesian impedance would
-    bend the others to make up for it): the arm floats where it is, damped, and a person
-    can push it away; the limp joint itself moves as gravity and the plant let it. A
-    sensor failure keeps the kernel (it holds on the monitor's estimate). A switch, not a
-    law: it has no AutoDiffXd form (the kernel and the hold law each have theirs).
+    with q̄ the arm is a damped potential system and the swing decays. K only keeps what g
+    misses (the held bottle's offset from the TCP's payload point: ~0.02 N·m on the wrist, a
+    1 °/s drift with damping alone) from turning the arm away: 1 N·m/rad on the last joint,
+    20 on the shoulder, so a person pushing 10 N half a metre out moves the shoulder 0.25
+    rad. No joint is driven against the broken one any more (the Cartesian impedance would
+    bend the others to make up for it): the arm floats where it is, damped, and a person can
+    push it away; the limp joint itself moves as gravity and the plant let it. A sensor
+    failure keeps the kernel (it holds on the monitor's estimate). A switch, not a law: it
+    has no AutoDiffXd form (the kernel and the hold law each have theirs).
 
     Args:
         controller_plant: the arm's controller plant (``payload_frame="tcp"``).
