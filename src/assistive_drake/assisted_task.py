@@ -20,7 +20,8 @@ from .hand.grasp_placement import (arm_posture_hook, nominal_grasp_pose, probe_s
                                    solve_arm_ik)
 from .head_script import HeadScript, add_head_script
 from .hmi_config import HmiConfig, IdealHmi
-from .parts import BuiltDiagram, add_face_tracker, add_hmi, add_logs, finish
+from .parts import (BuiltDiagram, add_face_tracker, add_hmi, add_hmi_link_faults, add_logs,
+                    finish)
 from .perception.frame_position import FramePosition
 from .perception.stereo_face_tracker import FaceTrackerConfig
 from .planner import (AssistivePlanner, ParticipantTask, PlannerParams, SubGoal,
@@ -203,8 +204,10 @@ def _mounted_hmi(builder, scenario, station):
     base = Path(scenario.source).parent if scenario.source else Path(".")
     # A trial's seed is the participant's recording session (calibration used 0 and up:
     # trials count from 1000): the decoder's neurons, new noise.
-    return add_hmi(builder, scenario.hmi, where=where, base_dir=str(base),
-                   session=1000 + scenario.simulation.seed)
+    hmi = add_hmi(builder, scenario.hmi, where=where, base_dir=str(base),
+                  session=1000 + scenario.simulation.seed)
+    return add_hmi_link_faults(builder, hmi, scenario.faults, scenario.planner.params.period,
+                               seed=scenario.simulation.seed)
 
 
 def build_task(scenario: AssistedTaskScenario, meshcat, default_subgoals: dict) -> BuiltDiagram:

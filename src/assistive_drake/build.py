@@ -22,5 +22,8 @@ def build_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> BuiltDi
                             f"{module.SCHEMA.__name__}, got a {type(scenario).__name__}")
     start = time.perf_counter()
     built = module.build(scenario, meshcat)
+    if scenario.faults:
+        from .safety import check_applied
+        check_applied(scenario.faults, built.diagram, built.station.diagram, where)
     built.build_time_s = time.perf_counter() - start
     return built

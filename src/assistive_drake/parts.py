@@ -169,6 +169,22 @@ class HmiPart:
     dims: int = 2
 
 
+def add_hmi_link_faults(builder: DiagramBuilder, hmi: HmiPart, faults: list, period: float,
+                        seed: int = 0) -> HmiPart:
+    """``hmi`` behind the link with the scenario's ``hmi_loss`` faults
+    (:class:`~assistive_drake.safety.HmiLinkFaults`, named ``hmi_link``, one packet per
+    ``period``); ``hmi`` itself when there are none."""
+    if not any(f.kind == "hmi_loss" for f in faults):
+        return hmi
+    from .safety import HmiLinkFaults
+    link = builder.AddNamedSystem("hmi_link", HmiLinkFaults(faults, hmi.dims, period, seed))
+    builder.Connect(hmi.velocity, link.get_input_port_velocity())
+    builder.Connect(hmi.trigger, link.get_input_port_trigger())
+    return dataclasses.replace(hmi, velocity=link.get_output_port_velocity(),
+                               trigger=link.get_output_port_trigger(),
+                               systems={**hmi.systems, "hmi_link": link})
+
+
 def add_hmi(builder: DiagramBuilder, config, *, where: str = "",
             base_dir: str = ".", session: int | None = None) -> HmiPart:
     """Adds the HMI that ``config`` (:class:`~assistive_drake.hmi_config.HmiConfig`) selects.

@@ -12,7 +12,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from ..base import BaseMotionTorque
 from ..safety import (ActuatorFaults, EncoderFaults, JointHealthMonitor, SafeStateTorque,
-                      check_faults)
+                      TorqueSensorFaults, check_faults)
 from ..control import (ArmControlKernel, ArmControlKernelParams,
                        CartesianImpedanceController, CollisionDetector, DesiredPoseIntegrator,
                        JointHoldController, MomentumObserver, TcpKinematics,
@@ -75,9 +75,9 @@ def add_arm_driver(builder: DiagramBuilder, station, config: ArmDriver) -> Drive
             raise ScenarioError(f"{where}: drivers.arm.kernel.detector.contact_threshold: "
                                 f"expected {robot.num_positions()} numbers (one per joint), "
                                 f"got {len(params.detector.contact_threshold)}")
-        applied = plant.get_net_actuation_output_port(arm)
-        encoder, commanded = _add_faults(builder, station, robot.num_positions(), state,
-                                         actuation)
+        encoder, commanded, applied = _add_faults(builder, station, robot.num_positions(),
+                                                  state, actuation,
+                                                  plant.get_net_actuation_output_port(arm))
         health = station.scenario.health
         safety = (_add_health_monitor(builder, health, robot, encoder, commanded, where)
                   if health is not None else None)
@@ -130,9 +130,10 @@ def _rides_on_base(station) -> bool:
     ).model_instance() == base
 
 
-def _add_faults(builder, station, n: int, state, actuation):
+def _add_faults(builder, station, n: int, state, actuation, applied):
     """The scenario's arm faults between the plant and the kernel: (what the kernel reads,
-    where its torque goes) — the plant's ports themselves when there are none."""
+    where its torque goes, what the torque sensors read) — the plant's ports themselves
+    when there are none."""
     faults = station.scenario.faults
     check_faults(faults, station.scenario.source, n)
     if any(f.kind in ("encoder_freeze", "encoder_offset") for f in faults):
@@ -144,7 +145,11 @@ def _add_faults(builder, station, n: int, state, actuation):
         motors = builder.AddNamedSystem("actuator_faults", ActuatorFaults(faults, n))
         builder.Connect(motors.get_output_port_applied(), actuation)
         actuation = motors.get_input_port_commanded()
-    return state, actuation
+    if any(f.kind == "torque_bias" for f in faults):
+        sensors = builder.AddNamedSystem("torque_sensor_faults", TorqueSensorFaults(faults, n))
+        builder.Connect(applied, sensors.get_input_port_applied())
+        applied = sensors.get_output_port_measured()
+    return state, actuation, applied
 
 
 @dataclasses.dataclass

@@ -141,6 +141,13 @@ def add_camera_driver(builder: DiagramBuilder, station, name: str,
     builder.Connect(station.scene_graph.get_query_output_port(),
                     sensor.query_object_input_port())
     outputs = {"rgb_image": sensor.color_image_output_port()}
+    blackouts = [f for f in station.scenario.faults if f.kind == "camera_blackout"
+                 and f.camera in ("", name)]
+    if blackouts:
+        from ..safety import CameraBlackout
+        blackout = builder.AddNamedSystem(f"{name}_blackout", CameraBlackout(blackouts))
+        builder.Connect(outputs["rgb_image"], blackout.get_input_port_image())
+        outputs["rgb_image"] = blackout.get_output_port_image()
     if config.depth:
         outputs["depth_image"] = sensor.depth_image_32F_output_port()
     if config.label:

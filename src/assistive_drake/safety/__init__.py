@@ -1,13 +1,15 @@
 """Safety and health: the joint health monitor (fuzzy fault identification) and fault
 injection (Vanderbilt report §4, DESIGN §5.6)."""
 
-from .faults import ActuatorFaults, EncoderFaults, FAULT_KINDS, FaultConfig, check_faults
+from .faults import (ActuatorFaults, CameraBlackout, EncoderFaults, FAULT_KINDS, FaultConfig,
+                     HmiLinkFaults, TorqueSensorFaults, check_applied, check_faults)
 from .fuzzy_fault_identifier import (ACTUATOR_FAILURE, HEALTHY, SENSOR_FAILURE, FaultRule,
                                      FuzzyFaultParams, fault_code, identify)
 from .joint_health_monitor import JointHealthMonitor, JointHealthParams
 from .safe_state_torque import SafeStateTorque
 
-__all__ = ["ACTUATOR_FAILURE", "ActuatorFaults", "EncoderFaults", "FAULT_KINDS", "FaultConfig",
+__all__ = ["ACTUATOR_FAILURE", "ActuatorFaults", "CameraBlackout", "EncoderFaults", "FAULT_KINDS",
+           "FaultConfig", "HmiLinkFaults", "TorqueSensorFaults", "check_applied",
            "FaultRule", "FuzzyFaultParams", "HEALTHY", "JointHealthMonitor",
            "JointHealthParams", "SENSOR_FAILURE", "SafeStateTorque", "check_faults", "fault_code",
            "identify"]

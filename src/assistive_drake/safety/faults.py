@@ -1,20 +1,31 @@
-"""Fault injection: a scenario's ``faults:`` list, and the systems that put arm faults
-between the plant and the control kernel."""
+"""Fault injection: a scenario's ``faults:`` list, and the systems that put the faults
+between the plant and the control kernel (encoders, motors, torque sensors), between the
+HMI and the planner (the link) and behind a camera."""
 
 # No `from __future__ import annotations`: the typed loader reads the real field types.
 import dataclasses
 import typing
 
+import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
+from pydrake.systems.sensors import ImageRgba8U
 
 from ..validation import ScenarioError, check_choice, check_number
 
-__all__ = ["ActuatorFaults", "EncoderFaults", "FAULT_KINDS", "FaultConfig", "check_faults"]
+__all__ = ["ActuatorFaults", "CameraBlackout", "EncoderFaults", "FAULT_KINDS", "FaultConfig",
+           "HmiLinkFaults", "TorqueSensorFaults", "check_applied", "check_faults"]
 
 ENCODER_KINDS = ("encoder_freeze", "encoder_offset")
 ACTUATOR_KINDS = ("actuator_limp", "torque_loss")
-FAULT_KINDS = ENCODER_KINDS + ACTUATOR_KINDS
-"""The fault kinds of the arm (this module's systems)."""
+ARM_KINDS = ENCODER_KINDS + ACTUATOR_KINDS + ("torque_bias",)
+FAULT_KINDS = ARM_KINDS + ("hmi_loss", "camera_blackout")
+"""Every fault kind (this module's systems put them in)."""
+SYSTEM_OF_KIND = {"encoder_freeze": "encoder_faults", "encoder_offset": "encoder_faults",
+                  "actuator_limp": "actuator_faults", "torque_loss": "actuator_faults",
+                  "torque_bias": "torque_sensor_faults", "hmi_loss": "hmi_link"}
+"""The system (in the station, or for ``hmi_loss`` in the diagram) that applies a kind; a
+camera's blackout is ``<camera>_blackout``."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -24,7 +35,11 @@ class FaultConfig:
     """``encoder_freeze`` (the joint's encoder reads ``value``, or what it read at ``at``,
     and a zero rate), ``encoder_offset`` (it reads ``value`` rad more), ``actuator_limp``
     (the joint's motor gives no torque), ``torque_loss`` (it gives ``1 − value`` of the
-    commanded torque)."""
+    commanded torque), ``torque_bias`` (its torque sensor reads ``value`` N·m more: what
+    the observer and the health monitor see), ``hmi_loss`` (the HMI's packets are lost,
+    each with probability ``value``, default all: the planner gets the last one, then,
+    after ``timeout_s``, nothing — a stale link), ``camera_blackout`` (``camera`` sees
+    black)."""
     joint: int = 0
     """The arm joint, 0-based."""
     at: float = 0.0
@@ -32,7 +47,12 @@ class FaultConfig:
     until: typing.Optional[float] = None
     """When it ends, s (none: for good)."""
     value: typing.Optional[float] = None
-    """The frozen reading (rad), the offset (rad) or the fraction lost (0..1)."""
+    """The frozen reading (rad), the offset (rad), the fraction lost (0..1), the bias
+    (N·m) or the packets' loss probability (0..1)."""
+    camera: str = ""
+    """``camera_blackout``: the camera (a ``drivers.cameras`` name; empty: every one)."""
+    timeout_s: float = 0.25
+    """``hmi_loss``: how long the last packet is still used, s."""
 
     def active(self, t: float) -> bool:
         return self.at <= t and (self.until is None or t < self.until)
@@ -53,15 +73,39 @@ def check_faults(faults: list, where: str, n_joints: typing.Optional[int] = None
         check_number(where, f"{key}.at", f.at, low=0.0)
         if f.until is not None:
             check_number(where, f"{key}.until", f.until, low=f.at, low_open=True)
-        if f.kind in ("encoder_offset", "torque_loss") and f.value is None:
+        if f.kind in ("encoder_offset", "torque_loss", "torque_bias") and f.value is None:
             raise ScenarioError(f"{where}: {key}.value: {f.kind} needs a value")
         if f.value is not None:
-            if f.kind == "torque_loss":
+            if f.kind in ("torque_loss", "hmi_loss"):
                 check_number(where, f"{key}.value", f.value, low=0.0, high=1.0)
-            elif f.kind == "actuator_limp":
-                raise ScenarioError(f"{where}: {key}.value: actuator_limp takes no value")
+            elif f.kind in ("actuator_limp", "camera_blackout"):
+                raise ScenarioError(f"{where}: {key}.value: {f.kind} takes no value")
             else:
                 check_number(where, f"{key}.value", f.value)
+        if f.camera and f.kind != "camera_blackout":
+            raise ScenarioError(f"{where}: {key}.camera: only camera_blackout names a camera")
+        check_number(where, f"{key}.timeout_s", f.timeout_s, low=0.0)
+
+
+def check_applied(faults: list, diagram, station_diagram, where: str) -> None:
+    """One-line :class:`ScenarioError` for a fault the built diagram has nowhere to put
+    (no HMI, no such camera, an arm without the kernel): never a run without its fault."""
+    for i, f in enumerate(faults):
+        if f.kind == "camera_blackout":
+            names = [f"{f.camera}_blackout"] if f.camera else []
+            if not f.camera and not any(s.get_name().endswith("_blackout")
+                                        for s in station_diagram.GetSystems()):
+                names = ["(a camera)"]
+        else:
+            names = [SYSTEM_OF_KIND[f.kind]]
+        owner = diagram if f.kind == "hmi_loss" else station_diagram
+        missing = [n for n in names if not owner.HasSubsystemNamed(n)]
+        if missing:
+            what = {"hmi_loss": "an HMI (the assisted-task diagrams)",
+                    "camera_blackout": f"the camera {f.camera!r}" if f.camera else "a camera"
+                    }.get(f.kind, "the arm's control kernel (drivers.arm.kernel)")
+            raise ScenarioError(f"{where}: faults[{i}]: {f.kind} needs {what}; this "
+                                f"diagram has none")
 
 
 class EncoderFaults(LeafSystem):
@@ -151,3 +195,151 @@ class ActuatorFaults(LeafSystem):
             if f.active(t):
                 u[f.joint] *= 0.0 if f.kind == "actuator_limp" else 1.0 - f.value
         output.SetFromVector(u)
+
+
+class TorqueSensorFaults(LeafSystem):
+    """The arm's joint-torque sensors with faults: the applied torque in, the reading out.
+
+    .. pydrake_system::
+
+        name: TorqueSensorFaults
+        input_ports:
+        - applied
+        output_ports:
+        - measured
+
+    While a ``torque_bias`` is active its joint reads ``value`` N·m more (actuation order).
+    """
+
+    def __init__(self, faults: list, n_joints: int):
+        super().__init__()
+        self._faults = [f for f in faults if f.kind == "torque_bias"]
+        self._applied = self.DeclareVectorInputPort(name="applied", size=n_joints)
+        self.DeclareVectorOutputPort(name="measured", size=n_joints, calc=self._calc)
+
+    def get_input_port_applied(self):
+        return self._applied
+
+    def get_output_port_measured(self):
+        return self.GetOutputPort("measured")
+
+    def _calc(self, context, output):
+        t, u = context.get_time(), self._applied.Eval(context).copy()
+        for f in self._faults:
+            if f.active(t):
+                u[f.joint] += f.value
+        output.SetFromVector(u)
+
+
+class HmiLinkFaults(LeafSystem):
+    """The link from the HMI to the planner, with packet loss.
+
+    .. pydrake_system::
+
+        name: HmiLinkFaults
+        input_ports:
+        - velocity
+        - trigger
+        output_ports:
+        - velocity
+        - trigger
+        - stale
+        - link_stats
+
+    Every ``period`` the HMI sends one packet (its velocity and trigger). While an
+    ``hmi_loss`` is active each is lost with probability ``value`` (default 1: all;
+    a seeded generator). The planner gets the last packet that came through while it is
+    at most ``timeout_s`` old, and after that zero velocity, no trigger and ``stale`` 1
+    (the receiver's rule: a stale link stops the arm). ``link_stats``: [packets lost,
+    periods stale].
+    """
+
+    def __init__(self, faults: list, dims: int, period: float, seed: int = 0):
+        super().__init__()
+        self._faults = [f for f in faults if f.kind == "hmi_loss"]
+        self._timeout = min(f.timeout_s for f in self._faults) if self._faults else 0.25
+        self._dims, self._rng = dims, np.random.default_rng(seed)
+        self._velocity = self.DeclareVectorInputPort(name="velocity", size=dims)
+        self._trigger = self.DeclareVectorInputPort(name="trigger", size=1)
+        # [last velocity (dims), last trigger, time of the last packet, stale now,
+        #  packets lost, periods stale]
+        self._x = self.DeclareDiscreteState(dims + 5)
+        self.DeclareInitializationDiscreteUpdateEvent(update=self._receive)
+        self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period, offset_sec=0.0,
+                                                update=self._receive)
+        d = dims
+        for name, size, calc in (("velocity", d, lambda x: x[:d] * (1.0 - x[d + 2])),
+                                 ("trigger", 1, lambda x: x[d:d + 1] * (1.0 - x[d + 2])),
+                                 ("stale", 1, lambda x: x[d + 2:d + 3]),
+                                 ("link_stats", 2, lambda x: x[d + 3:d + 5])):
+            self.DeclareVectorOutputPort(
+                name=name, size=size, prerequisites_of_calc={self.xd_ticket()},
+                calc=lambda context, out, calc=calc: out.SetFromVector(
+                    calc(context.get_discrete_state(self._x).value())))
+
+    def get_input_port_velocity(self):
+        return self._velocity
+
+    def get_input_port_trigger(self):
+        return self._trigger
+
+    def get_output_port_velocity(self):
+        return self.GetOutputPort("velocity")
+
+    def get_output_port_trigger(self):
+        return self.GetOutputPort("trigger")
+
+    def get_output_port_stale(self):
+        return self.GetOutputPort("stale")
+
+    def get_output_port_link_stats(self):
+        return self.GetOutputPort("link_stats")
+
+    def _receive(self, context, discrete_state):
+        d, t = self._dims, context.get_time()
+        x = context.get_discrete_state(self._x).value().copy()
+        if any(f.active(t) and self._rng.random() < (1.0 if f.value is None else f.value)
+               for f in self._faults):
+            x[d + 3] += 1
+        else:
+            x[:d], x[d], x[d + 1] = self._velocity.Eval(context), \
+                self._trigger.Eval(context)[0], t
+        x[d + 2] = 1.0 if t - x[d + 1] > self._timeout else 0.0
+        x[d + 4] += x[d + 2]
+        discrete_state.get_mutable_vector(self._x).SetFromVector(x)
+
+
+class CameraBlackout(LeafSystem):
+    """A camera's image with a blackout: while a ``camera_blackout`` is active the image is
+    black (RGB 0, opaque), the same size.
+
+    .. pydrake_system::
+
+        name: CameraBlackout
+        input_ports:
+        - image
+        output_ports:
+        - image
+    """
+
+    def __init__(self, faults: list):
+        super().__init__()
+        self._faults = list(faults)
+        self._image = self.DeclareAbstractInputPort("image", AbstractValue.Make(ImageRgba8U()))
+        self.DeclareAbstractOutputPort("image", lambda: AbstractValue.Make(ImageRgba8U()),
+                                       self._calc)
+
+    def get_input_port_image(self):
+        return self._image
+
+    def get_output_port_image(self):
+        return self.get_output_port(0)
+
+    def _calc(self, context, output):
+        image = self._image.Eval(context)
+        if not any(f.active(context.get_time()) for f in self._faults):
+            output.set_value(image)
+            return
+        black = ImageRgba8U(image.width(), image.height())
+        black.mutable_data[:, :, 3] = 255
+        output.set_value(black)
