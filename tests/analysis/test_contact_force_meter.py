@@ -44,3 +44,57 @@ def test_resting_bottle_weighs_on_the_table(scene, fill):
     assert force[2] == 0.0
     peak = meters[0].get_output_port_peak_force().Eval(meters[0].GetMyContextFromRoot(context))
     assert peak[0] >= force[0]
+
+
+@pytest.mark.parametrize("contact_model", ["point", "hydroelastic_with_fallback"])
+def test_the_pressure_proxy_of_a_resting_sphere(contact_model):
+    """A 1 kg sphere (r = 2 cm) on the ground: point contact, m g / (π r²); hydroelastic
+    (a compliant sphere), m g over the contact surface's area."""
+    import numpy as np
+    from pydrake.geometry import Box, ProximityProperties, Sphere
+    from pydrake.geometry import AddCompliantHydroelasticProperties, AddContactMaterial
+    from pydrake.math import RigidTransform
+    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+    from pydrake.multibody.tree import SpatialInertia, UnitInertia
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
+        time_step=0.001, discrete_contact_approximation="sap",
+        contact_model=contact_model), builder)
+    ball = plant.AddModelInstance("ball")
+    r, m = 0.02, 1.0
+    body = plant.AddRigidBody("ball", ball, SpatialInertia(m, np.zeros(3),
+                                                          UnitInertia.SolidSphere(r)))
+    props = ProximityProperties()
+    AddContactMaterial(dissipation=50.0, point_stiffness=1e5, properties=props)
+    AddCompliantHydroelasticProperties(resolution_hint=0.005, hydroelastic_modulus=1e6,
+                                       properties=props)
+    plant.RegisterCollisionGeometry(body, RigidTransform(), Sphere(r), "ball", props)
+    ground_props = ProximityProperties()
+    AddContactMaterial(dissipation=50.0, point_stiffness=1e5, properties=ground_props)
+    from pydrake.geometry import AddRigidHydroelasticProperties
+    AddRigidHydroelasticProperties(resolution_hint=0.01, properties=ground_props)
+    plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform([0, 0, -0.05]),
+                                    Box(1, 1, 0.1), "ground", ground_props)
+    plant.Finalize()
+    meter = builder.AddSystem(ContactForceMeter(plant, scene_graph, [ball],
+                                                [plant.world_body().model_instance()]))
+    builder.Connect(plant.get_contact_results_output_port(),
+                    meter.get_input_port_contact_results())
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant.SetFreeBodyPose(plant.GetMyMutableContextFromRoot(context), body,
+                          RigidTransform([0, 0, r - 1e-4]))
+    Simulator(diagram, context).AdvanceTo(1.0)
+    mc = meter.GetMyContextFromRoot(context)
+    force = meter.get_output_port_force().Eval(mc)[0]
+    pressure = meter.get_output_port_pressure().Eval(mc)[0]
+    assert force == pytest.approx(m * 9.81, rel=1e-3)
+    if contact_model == "point":
+        assert pressure == pytest.approx(force / (np.pi * r * r) * 1e-4, rel=1e-9)
+    else:
+        results = plant.get_contact_results_output_port().Eval(
+            plant.GetMyContextFromRoot(context))
+        area = results.hydroelastic_contact_info(0).contact_surface().total_area()
+        assert 0 < area < np.pi * r * r
+        assert pressure == pytest.approx(force / area * 1e-4, rel=1e-3)
+    assert meter.get_output_port_peak_pressure().Eval(mc)[0] >= pressure

@@ -33,6 +33,7 @@ BENCHMARKS = {
     "decoder": ("bench_decoder.py", ["--timing-only"],
                 ["--timing-only", "--bins", "2000", "--repeats", "1"]),
     "study": ("bench_study.py", [], ["--trials", "1", "--duration", "2"]),
+    "face_contact": ("bench_face_contact.py", [], ["--cases", "hand_into_face"]),
     "scenarios": (None, [], []),
 }
 

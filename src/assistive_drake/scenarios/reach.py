@@ -16,6 +16,8 @@ from ..analysis.contact_force_meter import ContactForceMeter
 from ..analysis.kernel_plots import plot_reach
 from ..control import VelocityProfileSource
 from ..control.virtual_environment import walls_from_params
+from ..hand.grasp_placement import arm_posture_hook
+from ..head_script import HeadScript, add_head_script
 from ..parts import BuiltDiagram, add_logs, finish
 from ..scenario import Scenario
 from ..station import add_station
@@ -40,6 +42,14 @@ class ReachScenario(Scenario):
     profile: typing.List[ReachSegment] = dataclasses.field(default_factory=list)
     """The scripted command, segment after segment; zero after the last."""
     log_period: float = 0.005
+    contact_with: typing.List[str] = dataclasses.field(default_factory=lambda: ["table"])
+    """The model instances whose contact force (and pressure proxy) on the robot the meter
+    measures (``seated_user``: the face-contact case)."""
+    start_positions: typing.List[float] = dataclasses.field(default_factory=list)
+    """The arm's joint positions at the start (rad); empty: the model's defaults."""
+    head: HeadScript = dataclasses.field(default_factory=HeadScript)
+    """The articulated user's head (a scene with ``seated_user_articulated.sdf``): its
+    scripted motion (empty: held at rest). A static user has no head to script."""
 
 
 SCHEMA = ReachScenario
@@ -62,6 +72,11 @@ def check(scenario: ReachScenario, where: str) -> None:
             for k, x in enumerate(value):
                 check_number(where, f"profile[{i}].{key}[{k}]", x)
     check_number(where, "log_period", scenario.log_period, low=0.0, low_open=True)
+    scenario.head.check(where, "head", required=False)
+    for i, x in enumerate(scenario.start_positions):
+        check_number(where, f"start_positions[{i}]", x)
+    if not scenario.contact_with:
+        raise ScenarioError(f"{where}: contact_with: expected at least one model instance")
 
 
 def profile_source(segments: list[ReachSegment]) -> VelocityProfileSource:
@@ -102,6 +117,9 @@ def _metrics(built: BuiltDiagram, meter: ContactForceMeter):
             "contact_detected_s": float(t[detected[0]]) if detected.size else None,
             "peak_contact_force_N": float(meter.get_output_port_peak_force().Eval(
                 meter.GetMyContextFromRoot(final))[0]),
+            "peak_contact_pressure_N_per_cm2": float(
+                meter.get_output_port_peak_pressure().Eval(
+                    meter.GetMyContextFromRoot(final))[0]),
         }
         if detected.size:
             after = t >= t[detected[0]] + 0.5
@@ -124,23 +142,46 @@ def _figure(built: BuiltDiagram):
 
 
 def build(scenario: ReachScenario, meshcat: Meshcat | None = None) -> BuiltDiagram:
-    """Station (arm: kernel, hand: hold) + scripted velocity + table-force meter + logs."""
+    """Station (arm: kernel, hand: hold) + scripted velocity + contact-force meter (robot
+    against ``contact_with``) + logs."""
     builder = DiagramBuilder()
-    station = add_station(builder, scenario)
+    hooks = {}
+    if scenario.start_positions:
+        hooks["pre_finalize"] = arm_posture_hook(scenario.drivers.arm.model_instance,
+                                                 scenario.start_positions)
+    station = add_station(builder, scenario, **hooks)
+    where = scenario.source or scenario.name
+    if scenario.start_positions and len(scenario.start_positions) != \
+            station.plant.num_positions(station.arm):
+        raise ScenarioError(f"{where}: start_positions: expected "
+                            f"{station.plant.num_positions(station.arm)} numbers (the arm's "
+                            f"joints), got {len(scenario.start_positions)}")
+    parts = {}
+    user = scenario.head.model_instance
+    if station.plant.HasModelInstanceNamed(user) and station.plant.num_actuated_dofs(
+            station.plant.GetModelInstanceByName(user)) > 0:
+        parts["head_motion"] = add_head_script(builder, station, scenario.head, "head")
+    elif scenario.head.head_motion:
+        raise ScenarioError(f"{where}: head.head_motion: the scene has no articulated user "
+                            f"{user!r} (seated_user_articulated.sdf) to move")
     source = builder.AddNamedSystem("velocity_profile", profile_source(scenario.profile))
     builder.Connect(source.get_output_port_V_WT_commanded(),
                     station.input("arm.V_WT_commanded"))
     plant = station.plant
-    meter = builder.AddNamedSystem("robot_table_force", ContactForceMeter(
-        plant, station.scene_graph, [station.arm, station.hand],
-        [plant.GetModelInstanceByName("table")]))
+    others = []
+    for i, name in enumerate(scenario.contact_with):
+        if not plant.HasModelInstanceNamed(name):
+            raise ScenarioError(f"{where}: contact_with[{i}]: no model instance {name!r}")
+        others.append(plant.GetModelInstanceByName(name))
+    meter = builder.AddNamedSystem("contact_force_meter", ContactForceMeter(
+        plant, station.scene_graph, [station.arm, station.hand], others))
     builder.Connect(station.output("contact_results"), meter.get_input_port_contact_results())
     logs = add_logs(builder, {"pose": station.output("arm.X_WT"),
                               "desired": station.output("arm.X_WT_desired"),
                               "collision": station.output("arm.collision"),
                               "force": meter.get_output_port_force()}, scenario.log_period)
     built = finish(builder, station, meshcat=meshcat, logs=logs,
-                   parts={"velocity_profile": source, "meter": meter})
+                   parts={"velocity_profile": source, "meter": meter, **parts})
     built.metrics = _metrics(built, meter)
     built.figure = _figure(built)
     return built
