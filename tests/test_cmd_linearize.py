@@ -293,7 +293,8 @@ def _reach_at_rest():
 def test_reach_at_rest_has_the_kernel_poles():
     """``linearize reach --at 0`` with the hand's joints locked (the kernel tests weld the
     hand to the arm): every pole of the kernel tests' closed loop, to 1e-6; the poles left
-    are the locked hand's (one per locked state) and the table force meter's."""
+    are the locked hand's (one per locked state) and the contact force meter's (force, peak,
+    pressure, peak pressure)."""
     scenario, built = _reach_at_rest()
     station = built.station
     plant = station.plant
@@ -311,7 +312,7 @@ def test_reach_at_rest_has_the_kernel_poles():
     distance, left = _match(reference, result.poles)
     assert distance < 1e-6
     hand_states = 2 * plant.num_velocities(station.hand)
-    assert len(left) == len(result.poles) - len(reference) == hand_states + 2
+    assert len(left) == len(result.poles) - len(reference) == hand_states + 4
     assert np.all(np.abs(left.imag) < 1e-9) and np.all((left.real > -1e-9)
                                                        & (left.real < 1 + 1e-9))
 

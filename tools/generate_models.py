@@ -210,6 +210,8 @@ class Contact:
     modulus: float | None = None
     resolution_hint: float | None = None
     dissipation: float | None = None
+    point_stiffness: float | None = None
+    relaxation_time: float | None = None  # SAP's Kelvin-Voigt dissipation time, s
 
     def write(self, collision: ET.Element) -> None:
         props = ET.SubElement(collision, "drake:proximity_properties")
@@ -223,6 +225,11 @@ class Contact:
             ET.SubElement(props, "drake:mesh_resolution_hint").text = num(self.resolution_hint)
         if self.dissipation is not None:
             ET.SubElement(props, "drake:hunt_crossley_dissipation").text = num(self.dissipation)
+        if self.point_stiffness is not None:
+            ET.SubElement(props, "drake:point_contact_stiffness").text = num(
+                self.point_stiffness)
+        if self.relaxation_time is not None:
+            ET.SubElement(props, "drake:relaxation_time").text = num(self.relaxation_time)
         ET.SubElement(props, "drake:mu_dynamic").text = num(self.mu)
         ET.SubElement(props, "drake:mu_static").text = num(self.mu)
 
@@ -233,7 +240,16 @@ def soft_contact(mu: float) -> Contact:
                    dissipation=3.0)
 
 
-FINGER_CONTACT = soft_contact(1.0)
+# SAP's dissipation (a Kelvin-Voigt relaxation time): a pair with a geometry that sets none
+# gets Drake's default, which makes an impact nearly plastic (measured: a 1 kg sphere at
+# 0.25 m/s on a 1e5 N/m floor peaks at 227 N; with 2 ms on both, 50 N — the spring model's
+# 56). Only the hand and the user's head set one: their contacts (a hand into the face) are
+# springs with light damping; every other pair is unchanged.
+FINGER_CONTACT = dataclasses.replace(soft_contact(1.0), relaxation_time=0.002)
+FACE_CONTACT = Contact(mu=1.0, point_stiffness=75000.0, relaxation_time=0.002)
+"""The user's head: ISO/TS 15066 Table A.2's effective spring constant of the face, 75 N/mm
+(the forehead's and skull's: 150); its 5 kg head link is near the standard's 4.4 kg. Friction
+1.0, the parser's default it had before."""
 GRIPPER_PAD_CONTACT = soft_contact(1.2)
 OBJECT_CONTACT = soft_contact(1.0)
 TABLE_CONTACT = Contact(mu=0.6, hydroelastic="rigid")
@@ -739,7 +755,8 @@ def seated_user() -> ET.Element:
         Part("right_shoulder", Sphere(0.06), (-0.05, -0.21, shoulder_z), color=SHIRT),
         Part("neck", Cylinder(0.05, 0.10), (0.0, 0.0, SEAT_TOP_Z + torso[2] + 0.04),
              color=SKIN),
-        Part("head", Sphere(HEAD_RADIUS), HEAD_CENTRE, color=SKIN, collide=True),
+        Part("head", Sphere(HEAD_RADIUS), HEAD_CENTRE, color=SKIN, collide=True,
+             contact=FACE_CONTACT),
         # Dark hair over the top and back of the head, leaving the face free.
         Part("hair", Sphere(HEAD_RADIUS + 0.004), (hx - 0.03, 0.0, hz + 0.02), color=HAIR,
              massive=False),
@@ -874,7 +891,8 @@ def seated_user_articulated() -> ET.Element:
                                 (1, "head_x_link", "head_y_link"),
                                 (2, "head_y_link", "head_link")):
         parts = slide if child != "head_link" else [
-            Part("head", Sphere(HEAD_RADIUS), color=SKIN, collide=True),
+            Part("head", Sphere(HEAD_RADIUS), color=SKIN, collide=True,
+                 contact=FACE_CONTACT),
             Part("hair", Sphere(USER_HAIR_RADIUS), USER_HAIR_CENTRE, color=HAIR,
                  massive=False),
             Part("left_eye", Sphere(0.012), (0.085, 0.035, 0.025), color=EYE, massive=False),

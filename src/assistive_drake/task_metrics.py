@@ -148,6 +148,8 @@ def attach(built: BuiltDiagram, *, place) -> None:
         mode = "assistance on" if scenario.planner.assistance else "assistance off"
         return plot_task_timeline(planner.transitions(pc), float(context.get_time()),
                                   skill_order=names[2:], triggers=rises,
+                                  faults=[(f.at, f.until, _fault_label(f))
+                                          for f in scenario.faults],
                                   title=f"{scenario.name} ({mode}, seed "
                                         f"{scenario.simulation.seed})")
 
@@ -199,3 +201,9 @@ def _tracking_metrics(log, transitions, library) -> dict:
         "sudden_motions": int(np.sum(flag[1:] & ~flag[:-1]) + (flag[:1].sum())),
         "back_offs": sum("sudden_motion" in r.cause for r in transitions),
     }
+
+
+def _fault_label(fault) -> str:
+    where = (f" joint {fault.joint}" if fault.kind not in ("hmi_loss", "camera_blackout")
+             else f" {fault.camera}" if fault.camera else "")
+    return f"{fault.kind}{where}"

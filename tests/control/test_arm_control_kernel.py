@@ -198,10 +198,18 @@ JIT = [False] + ([True] if kernel_jit.AVAILABLE else [])
 
 @pytest.mark.parametrize("payload_connected", [True, False])
 @pytest.mark.parametrize("use_jit", JIT)
+@pytest.mark.parametrize("slow_zone", [False, True])
 def test_outputs_and_updates_equal_the_modular_systems(plant, params, payload_connected,
-                                                       use_jit):
+                                                       use_jit, slow_zone):
     """The fused kernel, its generic laws or (numba installed) their compiled float
-    transcription, against the six modular systems."""
+    transcription, against the six modular systems; with a slow zone whose ramp the random
+    TCPs lie on (limits between 0.05 and 0.25 m/s for commands up to 0.52)."""
+    if slow_zone:
+        p = tcp_pose(plant, REST_Q)[0].translation()
+        params = replace_nested(params, {"integrator.slow_center": list(p + [0.0, 0.0, 0.1]),
+                                         "integrator.slow_radius": 0.06,
+                                         "integrator.slow_ramp": 0.1,
+                                         "integrator.slow_speed": 0.05})
     fused = OpenLoop(FusedKernel, plant, params, use_jit=use_jit)
     modular = OpenLoop(ModularKernel, plant, params)
     rng = np.random.default_rng(7)

@@ -201,3 +201,27 @@ def test_release_block_forgets_the_direction_a_past_contact_blocked(release):
         assert moved == pytest.approx(0.05 * 0.001) and np.all(after[10:13] == 0.0)
     else:
         assert moved == 0.0 and np.all(after[10:13] == [0.0, 0.0, -1.0])
+
+
+def test_the_slow_zone_limits_the_speed_near_the_head():
+    import dataclasses
+    from assistive_drake.control.desired_pose_integrator import (
+        desired_pose_initial_state, desired_pose_step, speed_limit_at)
+    p = DesiredPoseIntegratorParams(speed_limit=0.25, slow_center=[1.0, 0.0, 1.0],
+                                    slow_radius=0.3, slow_ramp=0.1, slow_speed=0.05)
+    assert speed_limit_at(DesiredPoseIntegratorParams(), [1.0, 0.0, 1.0]) == 0.25
+    assert speed_limit_at(p, [1.0, 0.0, 1.0]) == 0.05
+    assert speed_limit_at(p, [0.7, 0.0, 1.0]) == pytest.approx(0.05)
+    assert speed_limit_at(p, [0.65, 0.0, 1.0]) == pytest.approx(0.15)
+    assert speed_limit_at(p, [0.5, 0.0, 1.0]) == 0.25
+    # The law: a 0.2 m/s command inside the zone moves the desired pose 0.05 m/s.
+    X = np.r_[1.0, 0.0, 0.0, 0.0, 0.9, 0.0, 1.0]
+    state = desired_pose_initial_state(X)
+    V = np.r_[0.0, 0.0, 0.0, -0.2, 0.0, 0.0]
+    step = desired_pose_step(state, X, V, np.zeros(3), np.zeros(4), p)
+    assert (step[4] - 0.9) / p.period == pytest.approx(-0.05)
+    for change, fragment in (({"slow_center": [1.0, 0.0]}, "expected 3 numbers"),
+                             ({"slow_speed": 0.3}, "expected at most speed_limit"),
+                             ({"slow_ramp": 0.0}, "slow_ramp")):
+        with pytest.raises(ScenarioError, match=fragment):
+            dataclasses.replace(p, **change).check("f.yaml", "integrator")

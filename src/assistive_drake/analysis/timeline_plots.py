@@ -118,6 +118,7 @@ def _rows(records, skill_order) -> list[str]:
 def plot_task_timeline(transitions: Iterable, t_end: float, *,
                        skill_order: Sequence[str] | None = None,
                        triggers: Sequence[float] | np.ndarray | None = None,
+                       faults: Sequence[tuple] = (),
                        title: str = "") -> Figure:
     """The task's timeline: a row per mode with a bar for each interval spent in it.
 
@@ -127,12 +128,15 @@ def plot_task_timeline(transitions: Iterable, t_end: float, *,
     ``triggers`` is given, a "trigger" row with a tick at each time the decoded trigger fired
     (also the triggers the planner ignored). At each transition a marker sits on the entered
     row at the transition's time: a star for a user-caused one, a circle for a sensor-caused one.
+    Each of ``faults`` is a red band from its start to its end (or the run's), labelled; the
+    stop it causes is the ``SAFE_STOP`` row's bar.
 
     Args:
         transitions: records with attributes ``t, source, target, cause`` in time order.
         t_end: end of the run [s]; the x axis spans [0, t_end].
         skill_order: order of the skill rows.
         triggers: times [s] at which the decoded trigger fired, within [0, t_end].
+        faults: (start, end or None, label) of each injected fault.
         title: the figure's title; the skills' share of the run is appended.
 
     Raises:
@@ -171,6 +175,15 @@ def plot_task_timeline(transitions: Iterable, t_end: float, *,
     ax.plot(*marks["sensor"], ls="none", marker="o", ms=6.5, mfc="white", mec="k", mew=1.0,
             zorder=3, label="sensor decision")
     handles = ax.get_lines()[-2:]
+    for start, end, label in faults:
+        if start <= t_end:
+            ax.axvspan(start, t_end if end is None else min(end, t_end), color="tab:red",
+                       alpha=0.12, zorder=0)
+            ax.axvline(start, color="tab:red", lw=1.2)
+            ax.text(start, -0.45, f" {label}", color="tab:red", fontsize="small",
+                    va="top", ha="left")
+    if faults:
+        handles.append(Line2D([], [], color="tab:red", lw=1.2, label="injected fault"))
     if triggers is not None:
         yt = y[_TRIGGER_LABEL]
         ax.axhspan(yt - 0.5, yt + 0.5, color="0.93", zorder=0)

@@ -2,6 +2,7 @@
 
 import dataclasses
 import math
+import typing
 
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
@@ -12,7 +13,7 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 from .robot_model import _scalars, quaternion_error, quaternion_exp, quaternion_multiply
 
 __all__ = ["DesiredPoseIntegrator", "DesiredPoseIntegrator_", "DesiredPoseIntegratorParams",
-           "desired_pose_initial_state", "desired_pose_step"]
+           "desired_pose_initial_state", "desired_pose_step", "speed_limit_at"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -37,12 +38,34 @@ class DesiredPoseIntegratorParams:
     """How far (m) the retract reflex moves the desired pose before holding."""
     period: float = 0.001
     """Update period (s): the 1 kHz control kernel."""
+    slow_center: typing.Optional[typing.List[float]] = None
+    """Centre of a slow zone around the user's head (world, m); None: none. Inside
+    ``slow_radius`` of it the speed limit is ``slow_speed``, rising linearly to
+    ``speed_limit`` over ``slow_ramp`` beyond (ISO/TS 15066 power and force limiting: a
+    transient contact's force grows with the speed, v √(μ k); no reflex acts before it)."""
+    slow_radius: float = 0.35
+    slow_ramp: float = 0.1
+    slow_speed: float = 0.08
+    """m/s: the face's 65 N at v √(μ k) with the arm's μ ≈ 4 kg (measured) and the face's
+    k = 75 N/mm is 0.12 m/s; this keeps a third of margin."""
 
     def check(self, where: str, key: str) -> None:
-        from ..validation import check_number
+        from ..validation import ScenarioError, check_number
         for f in dataclasses.fields(self):
+            if f.name == "slow_center":
+                continue
             check_number(where, f"{key}.{f.name}", getattr(self, f.name), low=0.0,
-                         low_open=f.name in ("period", "max_offset", "max_angle_offset"))
+                         low_open=f.name in ("period", "max_offset", "max_angle_offset",
+                                             "slow_ramp", "slow_speed"))
+        if self.slow_center is not None:
+            if len(self.slow_center) != 3:
+                raise ScenarioError(f"{where}: {key}.slow_center: expected 3 numbers, got "
+                                    f"{len(self.slow_center)}")
+            for i, x in enumerate(self.slow_center):
+                check_number(where, f"{key}.slow_center[{i}]", x)
+            if self.slow_speed > self.speed_limit:
+                raise ScenarioError(f"{where}: {key}.slow_speed: expected at most speed_limit "
+                                    f"({self.speed_limit}), got {self.slow_speed}")
 
 
 def _value(x) -> float:
@@ -65,6 +88,16 @@ def release_blocked(state, port, context) -> None:
     place while the optional ``release_block`` input ``port`` is ≥ 0.5."""
     if port.HasValue(context) and _value(port.Eval(context)[0]) >= 0.5:
         state[10:13] = 0.0
+
+
+def speed_limit_at(p: DesiredPoseIntegratorParams, x) -> float:
+    """The linear speed limit with the TCP at ``x`` (its float value: the limit is a bound,
+    not a law to differentiate)."""
+    if p.slow_center is None:
+        return p.speed_limit
+    d = math.sqrt(sum((_value(a) - c) ** 2 for a, c in zip(x, p.slow_center)))
+    rise = min(1.0, max(0.0, (d - p.slow_radius) / p.slow_ramp))
+    return p.slow_speed + (p.speed_limit - p.slow_speed) * rise
 
 
 def desired_pose_step(state, X_WT, V_WT_commanded, f_V, collision,
@@ -101,8 +134,9 @@ def desired_pose_step(state, X_WT, V_WT_commanded, f_V, collision,
         w_abs2 = v_abs2 = 0.0
         book[0] += 1.0
     w, v = command[:3], command[3:]
-    if v_abs2 > p.speed_limit ** 2:
-        v = _scale(v, p.speed_limit / _sqrt(_dot(v, v)))
+    limit = speed_limit_at(p, x)
+    if v_abs2 > limit ** 2:
+        v = _scale(v, limit / _sqrt(_dot(v, v)))
     if w_abs2 > p.angular_speed_limit ** 2:
         w = _scale(w, p.angular_speed_limit / _sqrt(_dot(w, w)))
     v, w = _scale(v, p.gain), _scale(w, p.gain)

@@ -41,9 +41,11 @@ def _jit(function):
 
 def integrator_parameters(p) -> np.ndarray:
     """The :class:`DesiredPoseIntegratorParams` as the array :func:`kernel_update` takes."""
+    zone = [0.0, 0.0, 0.0, 0.0] if p.slow_center is None else [1.0] + list(p.slow_center)
     return np.array([p.gain, p.speed_limit, p.angular_speed_limit, p.max_command,
                      p.max_angular_command, p.max_offset, p.max_angle_offset,
-                     p.retract_speed, p.retract_distance, p.period], dtype=float)
+                     p.retract_speed, p.retract_distance, p.period] + zone
+                    + [p.slow_radius, p.slow_ramp, p.slow_speed], dtype=float)
 
 
 @_jit
@@ -192,6 +194,10 @@ def _integrator(state, X, command, f_V, level, direction, p):
         w, vv = np.zeros(3), np.zeros(3)
         w2 = v2 = 0.0
         book[0] += 1.0
+    if p[10] > 0.5:  # the slow zone (speed_limit_at)
+        d = math.sqrt((x[0] - p[11]) ** 2 + (x[1] - p[12]) ** 2 + (x[2] - p[13]) ** 2)
+        rise = min(1.0, max(0.0, (d - p[14]) / p[15]))
+        speed_limit = p[16] + (speed_limit - p[16]) * rise
     if v2 > speed_limit ** 2:
         vv = vv * (speed_limit / math.sqrt(vv @ vv))
     if w2 > angular_speed_limit ** 2:

@@ -27,6 +27,8 @@ class ContactTrial:
     """One run's contact with the user (every robot body and the bottle against the user)."""
     case: str
     reflexes: bool
+    slow_zone: bool
+    """Case (a): the integrator's slow zone around the head (off: 0.25 m/s at the face)."""
     first_contact_s: typing.Optional[float]
     peak_force_N: float
     """The largest force, sampled every step (1 ms): the transient of the first touch."""
@@ -47,16 +49,18 @@ class ContactTrial:
         return {**dataclasses.asdict(self), "margin_N": self.margin_N}
 
 
-def _case_a(reflexes: bool):
+def _case_a(reflexes: bool, slow_zone: bool):
     from ..scenario import load_scenario
     from ..typed_yaml import replace_nested
     s = load_scenario("face_contact")
+    if not slow_zone:
+        s = replace_nested(s, {"drivers.arm.kernel.integrator.slow_center": None})
     if not reflexes:
         s = replace_nested(s, {"drivers.arm.kernel.detector.contact_threshold": _OFF})
     return s, 0.0, s.simulation.duration
 
 
-def _case_b(reflexes: bool):
+def _case_b(reflexes: bool, slow_zone: bool):
     """The drinking task with the ideal HMI (drinking_face): the bottle is at the mouth from
     12.2 s; at 13.0 s the head moves 10 cm toward the arm at 0.5 m/s. Reflexes on: the face
     tracker's sudden-motion reflex and the kernel's; off: neither (the mouth then comes from
@@ -77,14 +81,17 @@ def _case_b(reflexes: bool):
     return s, 12.8, 14.5
 
 
-def face_contact_trial(case: str, reflexes: bool) -> ContactTrial:
+def face_contact_trial(case: str, reflexes: bool, slow_zone: bool = True) -> ContactTrial:
     """Runs one case (:data:`CASES`) and measures the force of every contact between the
-    robot (arm, hand, and in case b the bottle it holds) and the user, every step."""
+    robot (arm, hand, and in case b the bottle it holds) and the user, every step.
+    ``slow_zone``: case (a) with its scenario's slow zone (case b has none: the arm holds
+    the bottle still at the mouth, the head moves)."""
     from ..build import build_diagram
     if case not in CASES:
         raise ValueError(f"face_contact_trial: case: expected one of {', '.join(CASES)}, "
                          f"got {case!r}")
-    scenario, start, end = (_case_a if case == CASES[0] else _case_b)(reflexes)
+    scenario, start, end = (_case_a if case == CASES[0] else _case_b)(reflexes, slow_zone)
+    slow_zone = slow_zone and case == CASES[0]
     scenario = dataclasses.replace(scenario, recording=dataclasses.replace(
         scenario.recording, html=False), plant_config=copy.copy(scenario.plant_config))
     built = build_diagram(scenario)
@@ -111,7 +118,7 @@ def face_contact_trial(case: str, reflexes: bool) -> ContactTrial:
     first = float(t[touched[0]]) if touched.size else None
     later = t >= (first if first is not None else np.inf) + _QUASI_STATIC_AFTER
     detected = np.flatnonzero(level >= 1)
-    return ContactTrial(case, reflexes, first, float(force.max()),
+    return ContactTrial(case, reflexes, slow_zone, first, float(force.max()),
                         float(force[later].max()) if later.any() else 0.0,
                         float(pressure.max()),
                         float(t[detected[0]]) if detected.size else None)
