@@ -138,3 +138,16 @@ def test_bad_triggers():
         plot_task_timeline(DRINK, 60.0, triggers=[1.0, 61.0])
     with pytest.raises(ValueError, match="1-D"):
         plot_task_timeline(DRINK, 60.0, triggers=[[1.0]])
+
+
+def test_a_fault_and_its_stop():
+    """A fault at 13 s (a red band and label) stops the lift: SAFE_STOP is a row with a
+    bar, and no assistive skill (the share counts grasp and lift only)."""
+    stop = DRINK[:2] + (T(13.0, "lift", "SAFE_STOP", "sensor: actuator failure"),)
+    fig = plot_task_timeline(iter(stop), 20.0, faults=[(12.9, None, "actuator_limp joint 3")])
+    (ax,) = fig.axes
+    assert _labels(fig)[-1] == "SAFE_STOP"
+    assert "actuator_limp joint 3" in [t.get_text().strip() for t in ax.texts]
+    assert [t.get_text() for t in ax.get_legend().get_texts()][-1] == "injected fault"
+    assert "15 %" in fig.get_suptitle()  # grasp 2 s + lift 1 s of 20: SAFE_STOP's 7 do not
+    assert assistive_fraction(stop, 20.0) == pytest.approx(0.15)

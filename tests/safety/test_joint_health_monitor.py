@@ -108,3 +108,28 @@ def test_no_false_alarm_over_two_drinking_trials_with_the_default_participant():
         total += m["sim_time_s"]
     print(f"\ndrinking, sessions 0 and 1: {total:.1f} s of task, no false alarm")
     assert total >= 60.0
+
+
+@pytest.mark.slow
+def test_no_false_alarm_over_a_grasp_and_lift_of_the_full_bottle():
+    """The heaviest load the arm lifts (the full bottle, 0.62 kg) from the grasp through the
+    lift and the carry toward the mouth (ideal HMI, 10 s): healthy throughout."""
+    from assistive_drake.hmi_config import HmiConfig, IdealHmi
+    from assistive_drake.hand import GraspState
+    s = load_scenario("drinking")
+    s = dataclasses.replace(s, hmi=HmiConfig(ideal=IdealHmi()), health=JointHealthParams(),
+                            bottle=dataclasses.replace(s.bottle, fill="full"),
+                            recording=dataclasses.replace(s.recording, html=False))
+    built = build_diagram(s)
+    station, planner = built.station, built.parts["planner"]
+    context = built.create_context()
+    simulator = Simulator(built.diagram, context)
+    simulator.Initialize()
+    sc = station.diagram.GetMyContextFromRoot(context)
+    for t in np.arange(0.1, 10.0 + 1e-9, 0.1):
+        simulator.AdvanceTo(t)
+        assert station.output("arm.fault").Eval(sc)[0] == HEALTHY, t
+    pc = planner.GetMyContextFromRoot(context)
+    assert [tr.target for tr in planner.transitions(pc)][:3] == ["grasp", "lift",
+                                                                 "MOVE_WITH_OBJECT"]
+    assert station.output("hand.grasp_state").Eval(sc)[0] == float(GraspState.VALID)

@@ -22,6 +22,8 @@ __all__ = ["assistive_fraction", "mode_intervals", "plot_task_timeline"]
 
 START_MODE = "MOVE"
 FREE_MODES = ("MOVE", "MOVE_WITH_OBJECT")
+NOT_SKILLS = FREE_MODES + ("SAFE_STOP",)
+"""Modes that are no assistive skill: free control and the stop after a fault."""
 _FREE_LABELS = {"MOVE": "free control, hand empty",
                 "MOVE_WITH_OBJECT": "free control, with object"}
 _FREE_COLORS = {"MOVE": "0.55", "MOVE_WITH_OBJECT": "0.3"}
@@ -92,8 +94,9 @@ def mode_intervals(transitions: Iterable, t_end: float) -> list[tuple[str, float
 
 
 def assistive_fraction(transitions: Iterable, t_end: float,
-                       free_modes: Sequence[str] = FREE_MODES) -> float:
-    """Fraction of [0, t_end] the planner spent in skills (any mode not in ``free_modes``)."""
+                       free_modes: Sequence[str] = NOT_SKILLS) -> float:
+    """Fraction of [0, t_end] the planner spent in skills (any mode not in ``free_modes``:
+    free control, ``SAFE_STOP``)."""
     spent = sum(t1 - t0 for mode, t0, t1 in mode_intervals(transitions, t_end)
                 if mode not in free_modes)
     return spent / float(t_end)
@@ -198,7 +201,7 @@ def plot_task_timeline(transitions: Iterable, t_end: float, *,
     ax.tick_params(axis="y", length=0)
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small",
               frameon=False)
-    share = sum(t1 - t0 for m, t0, t1 in intervals if m not in FREE_MODES) / float(t_end)
+    share = sum(t1 - t0 for m, t0, t1 in intervals if m not in NOT_SKILLS) / float(t_end)
     summary = f"assistive skills {100 * share:.0f} % of {float(t_end):g} s"
     fig.suptitle(f"{title} — {summary}" if title else summary)
     return fig
