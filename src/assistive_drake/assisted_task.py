@@ -259,6 +259,8 @@ def build_task(scenario: AssistedTaskScenario, meshcat, default_subgoals: dict) 
                          ("grasp_state", station.output("hand.grasp_state")),
                          ("p_WObject", p_obj.get_output_port_p_WF())):
         builder.Connect(source, planner.GetInputPort(port))
+    if hmi.stale is not None:  # a network HMI or a lossy link: the user is told
+        builder.Connect(hmi.stale, planner.get_input_port_hmi_stale())
     if "arm.fault" in station.output_names():  # the scenario has a health monitor
         builder.Connect(station.output("arm.fault"), planner.get_input_port_fault())
     builder.Connect(planner.get_output_port_V_WT_commanded(), station.input("arm.V_WT_commanded"))

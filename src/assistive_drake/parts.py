@@ -167,6 +167,8 @@ class HmiPart:
     """Inputs left for the caller (participant: ``p_WT``, ``p_WG``, ``trigger_cue``; switch,
     voice: ``command``; voice: ``offset``)."""
     dims: int = 2
+    stale: OutputPort | None = None
+    """1.0 while the link to the HMI has timed out (a network HMI, or ``hmi_loss``)."""
 
 
 def add_hmi_link_faults(builder: DiagramBuilder, hmi: HmiPart, faults: list, period: float,
@@ -182,7 +184,8 @@ def add_hmi_link_faults(builder: DiagramBuilder, hmi: HmiPart, faults: list, per
     builder.Connect(hmi.trigger, link.get_input_port_trigger())
     return dataclasses.replace(hmi, velocity=link.get_output_port_velocity(),
                                trigger=link.get_output_port_trigger(),
-                               systems={**hmi.systems, "hmi_link": link})
+                               systems={**hmi.systems, "hmi_link": link},
+                               stale=link.get_output_port_stale())
 
 
 def add_hmi(builder: DiagramBuilder, config, *, where: str = "",
@@ -270,7 +273,8 @@ def add_hmi(builder: DiagramBuilder, config, *, where: str = "",
         inputs, dims = {}, config.udp.dims
     system = builder.AddNamedSystem("hmi", system)
     return HmiPart(kind, system.GetOutputPort("velocity"), system.GetOutputPort("trigger"),
-                   {"hmi": system}, inputs, dims=dims)
+                   {"hmi": system}, inputs, dims=dims,
+                   stale=system.GetOutputPort("stale") if kind == "udp" else None)
 
 
 @dataclasses.dataclass

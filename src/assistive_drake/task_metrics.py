@@ -138,6 +138,7 @@ def attach(built: BuiltDiagram, *, place) -> None:
         })
         if "p_WMouth_true" in log.data:
             out.update(_tracking_metrics(log, transitions, planner.library))
+        out.update(_link_metrics(built.parts["hmi"], final))
         return out
 
     def figure(context: Context):
@@ -207,3 +208,22 @@ def _fault_label(fault) -> str:
     where = (f" joint {fault.joint}" if fault.kind not in ("hmi_loss", "camera_blackout")
              else f" {fault.camera}" if fault.camera else "")
     return f"{fault.kind}{where}"
+
+
+def _link_metrics(hmi, context) -> dict:
+    """The HMI link's counts: a network HMI's packets (accepted, dropped by reason, bins
+    stale) and an ``hmi_loss`` fault's (lost, periods stale)."""
+    out = {}
+    source = hmi.systems.get("hmi")
+    if hmi.kind == "udp" and source is not None:
+        stats = source.stats_dict(source.GetMyContextFromRoot(context))
+        out["hmi_packets"] = {"accepted": stats["accepted"], "stale_bins": stats["stale"],
+                              "dropped": sum(v for k, v in stats.items()
+                                             if k not in ("accepted", "stale")),
+                              "dropped_by_reason": {k: v for k, v in stats.items()
+                                                    if k not in ("accepted", "stale") and v}}
+    link = hmi.systems.get("hmi_link")
+    if link is not None:
+        lost, stale = link.get_output_port_link_stats().Eval(link.GetMyContextFromRoot(context))
+        out["hmi_link"] = {"lost": int(lost), "stale_periods": int(stale)}
+    return out

@@ -130,6 +130,7 @@ class UdpHmiSource(LeafSystem):
         - velocity
         - trigger
         - stats
+        - stale
 
     Every ``bin_s`` the (non-blocking) socket is drained: every datagram is parsed and
     checked; ``velocity`` becomes that of the newest accepted packet (its first ``dims``
@@ -138,6 +139,7 @@ class UdpHmiSource(LeafSystem):
     last ``timeout_s`` (simulation time: run the simulator at realtime rate 1), ``velocity``
     is zero and ``trigger`` 0. ``stats`` counts, since the start: accepted, each drop reason
     of :data:`DROP_REASONS`, and ``stale`` (bins output as stale after a packet had come).
+    ``stale`` is 1 while no packet has been accepted for ``timeout_s`` (before the first, too).
 
     The socket is opened (bound) by the constructor and closed by :meth:`close` (or ``with``).
     The packets are outside the context: a run with this source is reproducible only up to
@@ -175,6 +177,11 @@ class UdpHmiSource(LeafSystem):
         self._trigger = self.DeclareStateOutputPort(name="trigger",
                                                     state_index=self._trig_state)
         self._stats = self.DeclareStateOutputPort(name="stats", state_index=self._stats_state)
+        self._stale = self.DeclareVectorOutputPort(
+            name="stale", size=1, prerequisites_of_calc={self.xd_ticket()},
+            calc=lambda context, out: out.SetAtIndex(0, float(
+                context.get_time() - context.get_discrete_state(self._internal).get_value()[2]
+                > params.timeout_s)))
 
     @property
     def params(self) -> UdpHmiParams:
@@ -202,6 +209,9 @@ class UdpHmiSource(LeafSystem):
 
     def get_output_port_stats(self):
         return self._stats
+
+    def get_output_port_stale(self):
+        return self._stale
 
     def stats_dict(self, context) -> dict:
         """``stats`` of this system's context as {name: count}."""

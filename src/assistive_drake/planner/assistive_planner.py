@@ -109,6 +109,7 @@ class AssistivePlanner(LeafSystem):
         - sudden_motion (optional)
         - fault (optional)
         - reset (optional)
+        - hmi_stale (optional)
         output_ports:
         - V_WT_commanded
         - hand_command
@@ -150,8 +151,9 @@ class AssistivePlanner(LeafSystem):
       ``release_block`` is 1 while a skill with ``release_block`` runs (the kernel forgets
       the direction an earlier contact blocked: the lift after a valid grasp).
 
-    ``suggestion`` is the index of the skill a trigger would start now (−1: none), the
-    user's feedback; ``mode`` the mode's index; ``targets`` [object, drink pose, place]
+    ``suggestion`` is the index of the skill a trigger would start now (−1: none; −3 in
+    free control while ``hmi_stale`` says the HMI's link has timed out: the arm stops, the
+    user is told), the user's feedback; ``mode`` the mode's index; ``targets`` [object, drink pose, place]
     (9, NaN where unknown). Mode, skill start (time, pose), hand command, holding, the
     counters and the records of transitions (:class:`PlannerTransition`) and ignored
     triggers (:class:`PlannerEvent`) are all state in the context (DESIGN §3).
@@ -174,7 +176,7 @@ class AssistivePlanner(LeafSystem):
         for name, size in (("velocity", params.dims), ("trigger", 1), ("X_WT", 7),
                            ("contact", 1), ("grasp_state", 1), ("p_WObject", 3),
                            ("p_WMouth", 3), ("sudden_motion", 1), ("fault", 1),
-                           ("reset", 1)):
+                           ("reset", 1), ("hmi_stale", 1)):
             self._inputs[name] = self.DeclareVectorInputPort(name=name, size=size)
         # [mode, t_mode, p_start (3), q_start (4), q_upright (4), hand (2), holding,
         #  t_payload, hand_closed, trigger_last, ignored, rejected, suggestion, V_skill (6),
@@ -263,6 +265,9 @@ class AssistivePlanner(LeafSystem):
 
     def get_input_port_reset(self):
         return self._inputs["reset"]
+
+    def get_input_port_hmi_stale(self):
+        return self._inputs["hmi_stale"]
 
     def get_output_port_V_WT_commanded(self):
         return self._outputs["V_WT_commanded"]
@@ -536,7 +541,8 @@ class AssistivePlanner(LeafSystem):
         if x[S["mode"]] == self._safe:
             x[S["suggestion"]] = -2.0
         elif x[S["mode"]] < 2:
-            x[S["suggestion"]] = self._applicable(context, x)
+            x[S["suggestion"]] = (-3.0 if self._optional(context, "hmi_stale") >= 0.5
+                                  else self._applicable(context, x))
         else:
             skill = self._skills[int(x[S["mode"]]) - 2]
             nxt = [e.next for e in skill.exits if e.condition == "trigger"]
