@@ -53,6 +53,13 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--no-html", action="store_true",
                      help="do not record Meshcat or write replay.html (faster)")
     run.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    run.add_argument("--live", action="store_true",
+                     help="watch it live: start Meshcat's server, print its URL, run at "
+                          "--rate (Ctrl-C stops and writes what was simulated)")
+    run.add_argument("--rate", type=_positive_float, default=1.0,
+                     help="with --live: the target realtime rate (default 1.0)")
+    run.add_argument("--port", type=int, default=None,
+                     help="with --live: Meshcat's port (default: the first free from 7000)")
     run.epilog = ("A scenario's diagram may take more options: "
                   "`assistive-drake run NAME --options` lists them.")
     run.add_argument("--options", action="store_true",
@@ -120,11 +127,15 @@ def _cmd_run(args) -> int:
         scenario = dataclasses.replace(scenario, recording=dataclasses.replace(
             scenario.recording, html=False))
     out = args.out if args.out is not None else Path("out") / scenario.name
-    meshcat = Meshcat() if scenario.recording.html else None
+    meshcat = _live_meshcat(args.port) if args.live else (
+        Meshcat() if scenario.recording.html else None)
     built = build_diagram(scenario, meshcat)
     for note in built.notes:
         print(f"note: {note}")
-    result = simulate(built, args.duration, progress=not args.no_progress)
+    if args.live:
+        print(f"live: open {meshcat.web_url()} (rate {args.rate:g}; Ctrl-C stops)", flush=True)
+    result = simulate(built, args.duration, progress=not args.no_progress,
+                      target_realtime_rate=args.rate if args.live else None, live=args.live)
     written = [write_metrics(result.metrics, out / "metrics.json")]
     if built.figure is not None:
         written.append(save_figure(built.figure(result.simulator.get_context()),
@@ -139,10 +150,29 @@ def _cmd_run(args) -> int:
         for line in built.summary(m):
             print(line)
     print(f"{scenario.name}: simulated {m['sim_time_s']:.2f} s in {m['wall_time_s']:.2f} s "
-          f"(realtime factor {m['realtime_factor']:.2f})")
+          f"(realtime factor {m['realtime_factor']:.2f})"
+          f"{'; interrupted, what was simulated is written' if m.get('interrupted') else ''}")
     for path in written:
         print(f"wrote {path}")
     return 0
+
+
+def _live_meshcat(port: int | None):
+    """Meshcat's server for ``--live``; a port in use (or out of range) is a one-line
+    :class:`ScenarioError`."""
+    from pydrake.geometry import Meshcat, MeshcatParams
+
+    from .scenario import ScenarioError
+    params = MeshcatParams()
+    if port is not None:
+        if not 1 <= port <= 65535:
+            raise ScenarioError(f"--port: expected 1..65535, got {port}")
+        params.port = port
+    try:
+        return Meshcat(params)
+    except RuntimeError as e:
+        raise ScenarioError(f"--live: cannot start Meshcat on port {port}: "
+                            f"{str(e).splitlines()[0]}") from None
 
 
 def _write_svg(dot_text: str, target: Path) -> Path | None:

@@ -28,13 +28,16 @@ class RunResult:
 
 def simulate(built: BuiltDiagram, duration: float | None = None, *,
              progress: bool = True, record: bool | None = None,
-             target_realtime_rate: float | None = None) -> RunResult:
+             target_realtime_rate: float | None = None, live: bool = False) -> RunResult:
     """Simulates ``built`` for ``duration`` seconds (default: the scenario's).
 
     Shows a tqdm bar over simulated time (with ``built.status``, e.g. the running skill).
     The run stops early once ``built.done`` says the task is over. If the diagram has a Meshcat visualizer and
     ``record`` (default: the scenario's ``recording.html``) the run is recorded, and the
-    recording is published so that :func:`write_html` can save it.
+    recording is published so that :func:`write_html` can save it. ``live``: Meshcat shows
+    the run as it goes (also while recording), the bar shows the realtime rate achieved,
+    and Ctrl-C ends the run early — the metrics (``interrupted``) and the recording cover
+    what was simulated.
     """
     scenario = built.scenario
     duration = scenario.simulation.duration if duration is None else float(duration)
@@ -50,23 +53,37 @@ def simulate(built: BuiltDiagram, duration: float | None = None, *,
     simulator = Simulator(built.diagram, context)
     simulator.set_target_realtime_rate(rate)
     if visualizer is not None:
-        visualizer.StartRecording(set_transforms_while_recording=False)
+        visualizer.StartRecording(set_transforms_while_recording=live)
     simulator.Initialize()
     chunk = max(duration / 200.0, 1e-3)
+    if live:
+        chunk = min(chunk, 0.1)  # Ctrl-C is seen between chunks
+    simulator.ResetStatistics()  # the realtime pacing counts from here, not Initialize()
     start = time.perf_counter()
+    interrupted = False
     with tqdm(total=duration, unit="sim s", disable=not progress,
               bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} sim s [{elapsed}<{remaining}]",
               desc=scenario.name) as bar:
         t = 0.0
-        while t < duration - 1e-12:
-            t_next = min(duration, t + chunk)
-            simulator.AdvanceTo(t_next)
-            bar.update(t_next - t)
-            t = t_next
-            if built.status is not None and progress:
-                bar.set_postfix_str(built.status(context), refresh=False)
-            if built.done is not None and built.done(context):
-                break
+        try:
+            while t < duration - 1e-12:
+                t_next = min(duration, t + chunk)
+                simulator.AdvanceTo(t_next)
+                bar.update(t_next - t)
+                t = t_next
+                if progress:
+                    text = built.status(context) if built.status is not None else ""
+                    if live:
+                        rate = t / max(time.perf_counter() - start, 1e-9)
+                        text = f"{text} | {rate:.2f}x real time".lstrip(" |")
+                    if text:
+                        bar.set_postfix_str(text, refresh=False)
+                if built.done is not None and built.done(context):
+                    break
+        except KeyboardInterrupt:
+            if not live:
+                raise
+            interrupted = True
     wall = time.perf_counter() - start
     if visualizer is not None:
         visualizer.StopRecording()
@@ -80,6 +97,8 @@ def simulate(built: BuiltDiagram, duration: float | None = None, *,
         "seed": scenario.simulation.seed,
         "build_time_s": built.build_time_s,
     }
+    if interrupted:
+        metrics["interrupted"] = True
     if built.metrics is not None:
         metrics.update(built.metrics(initial, context))
     _log.info("simulated %.3f s in %.3f s wall", metrics["sim_time_s"], wall)
