@@ -140,9 +140,12 @@ def add_arguments(parser) -> None:
     parser.add_argument("--assistance", choices=("on", "off"), default=None,
                         help="off: the trigger only toggles the hand, the participant moves "
                              "in 3-D (the shipped 3-D decoder)")
-    parser.add_argument("--hmi", choices=("participant", "ideal"), default=None,
+    parser.add_argument("--hmi", choices=("participant", "ideal", "udp"), default=None,
                         help="participant: simulated BCI (default); ideal: its intention "
-                             "itself, without neurons or decoder")
+                             "itself, without neurons or decoder; udp: a decoder process or "
+                             "`assistive-drake hmi-send` drives it (with --live)")
+    parser.add_argument("--udp-port", type=int, default=None,
+                        help="with --hmi udp: the UDP port (default 47474)")
     parser.add_argument("--dims", type=int, choices=(2, 3), default=None,
                         help="2: the hand parallel to the table (the paper's, the default "
                              "with assistance); 3: also up and down (the shipped 3-D "
@@ -170,6 +173,10 @@ def apply_arguments(scenario: AssistedTaskScenario, args) -> AssistedTaskScenari
         if hmi.participant is not None and hmi.participant.retry_after_s is not None:
             intent = dataclasses.replace(intent, retry_after_s=hmi.participant.retry_after_s)
         hmi = HmiConfig(ideal=IdealHmi(intent=intent, dims=dims))
+    elif args.hmi == "udp":
+        from .hmi import UdpHmiParams
+        port = args.udp_port if args.udp_port is not None else UdpHmiParams().port
+        hmi = HmiConfig(udp=UdpHmiParams(port=port, dims=dims))
     elif hmi.ideal is not None and hmi.ideal.dims != dims:
         hmi = HmiConfig(ideal=dataclasses.replace(hmi.ideal, dims=dims))
     return dataclasses.replace(scenario, hmi=hmi, planner=planner)

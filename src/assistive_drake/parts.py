@@ -269,7 +269,10 @@ def add_hmi(builder: DiagramBuilder, config, *, where: str = "",
                   "offset": system.GetInputPort("offset")}
         dims = system.GetOutputPort("velocity").size()
     else:
-        system = UdpHmiSource(config.udp)
+        try:
+            system = UdpHmiSource(config.udp)
+        except ValueError as e:
+            raise ScenarioError(f"{where}: hmi.udp: {e}") from None
         inputs, dims = {}, config.udp.dims
     system = builder.AddNamedSystem("hmi", system)
     return HmiPart(kind, system.GetOutputPort("velocity"), system.GetOutputPort("trigger"),

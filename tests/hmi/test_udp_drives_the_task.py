@@ -68,3 +68,17 @@ def test_a_loopback_client_drives_the_tcp_then_silence_stops_it(task):
     from assistive_drake.task_metrics import _link_metrics
     m = _link_metrics(built.parts["hmi"], context)["hmi_packets"]
     assert m["accepted"] == 51 and m["dropped"] == 34 and m["stale_bins"] == stats["stale"]
+
+
+def test_run_drinking_hmi_udp_on_a_busy_port_is_a_one_line_error(tmp_path, capsys):
+    from assistive_drake.cli import main
+    busy = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    busy.bind(("127.0.0.1", 0))
+    try:
+        assert main(["run", "drinking", "--hmi", "udp", "--udp-port",
+                     str(busy.getsockname()[1]), "--no-html", "--no-progress",
+                     "--duration", "0.1", "--out", str(tmp_path)]) == 2
+    finally:
+        busy.close()
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "hmi.udp: UdpHmiSource: cannot bind UDP" in err[0], err
