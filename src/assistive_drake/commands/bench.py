@@ -34,6 +34,7 @@ BENCHMARKS = {
                 ["--timing-only", "--bins", "2000", "--repeats", "1"]),
     "study": ("bench_study.py", [], ["--trials", "1", "--duration", "2"]),
     "face_contact": ("bench_face_contact.py", [], ["--cases", "hand_into_face"]),
+    "udp_latency": ("bench_udp_latency.py", [], ["--packets", "10"]),
     "scenarios": (None, [], []),
 }
 
