@@ -5,12 +5,9 @@ region where the camera sees it, not a blank or an error page — and the replay
 have the animation controls. Without Chromium the tests fail with that reason (``.ci/run``
 installs it); they never skip."""
 
-import os
-import re
 import shutil
 import signal
 import subprocess
-import sys
 import time
 
 import numpy as np
@@ -70,29 +67,16 @@ def test_the_replay_has_its_animation_controls(replay, tmp_path):
 
 
 @pytest.mark.slow
-def test_the_live_url_shows_the_running_scene(tmp_path):
-    proc = subprocess.Popen([sys.executable, "-m", "assistive_drake.cli", "run", "reach",
-                             "--live", "--duration", "120", "--no-html", "--no-progress",
-                             "--out", str(tmp_path / "out")], stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True,
-                            env={**os.environ, "PYTHONUNBUFFERED": "1"})
-    try:
-        line = ""
-        while "live: open" not in line:
-            line = proc.stdout.readline()
-            assert line, "the run ended before it printed its URL"
-        url = re.search(r"http://\S+", line).group(0)
-        time.sleep(1.0)
-        shot = tmp_path / "live.png"
-        result = browse(url, tmp_path, f"--screenshot={shot}")
-        assert result.returncode == 0 and shot.exists(), result.stderr[-2000:]
-        pixels = arm_pixels(shot)
-        print(f"\nlive: {pixels} orange arm pixels")
-        assert pixels > 150
-        assert proc.poll() is None  # still running
-        proc.send_signal(signal.SIGINT)
-        proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
+def test_the_live_url_shows_the_running_scene(tmp_path, live_run):
+    proc, url = live_run("reach", "--duration", "120", "--no-html")
+    time.sleep(1.0)
+    shot = tmp_path / "live.png"
+    result = browse(url, tmp_path, f"--screenshot={shot}")
+    assert result.returncode == 0 and shot.exists(), result.stderr[-2000:]
+    pixels = arm_pixels(shot)
+    print(f"\nlive: {pixels} orange arm pixels")
+    assert pixels > 150
+    assert proc.poll() is None  # still running
+    proc.send_signal(signal.SIGINT)
+    proc.communicate(timeout=60)
     assert proc.returncode == 0
