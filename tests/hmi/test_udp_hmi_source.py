@@ -51,8 +51,9 @@ def rig():
 def test_ports_and_packet_layout(rig):
     src = rig.src
     assert [src.get_output_port(i).get_name() for i in range(src.num_output_ports())] == [
-        "velocity", "trigger", "stats"]
+        "velocity", "trigger", "stats", "stale"]
     assert src.get_output_port_stats().size() == len(UdpHmiSource.STATS)
+    assert src.get_output_port_stale().size() == 1
     assert PACKET.size == 44
     data = pack_packet(7, [0.1, -0.2, 0.3], True, 12.5)
     assert data[:4] == b"ADHM" and data[4] == 1 and data[5] == 1
@@ -82,18 +83,23 @@ def test_valid_packets_drive_the_output(rig):
 
 
 def test_timeout_gives_zero_velocity_and_no_trigger(rig):
+    def stale():
+        return rig.src.get_output_port_stale().Eval(rig.ctx)[0]
+    assert stale() == 1.0                        # nothing has come yet
     rig.send(pack_packet(1, [0.2, 0.2, 0.2], True))
     v, trig, _ = rig.step()
-    assert trig == 1.0
+    assert trig == 1.0 and stale() == 0.0
     timeout_bins = int(round(rig.src.params.timeout_s / rig.src.params.bin_s))
     v, trig, stats = rig.step(timeout_bins)      # exactly the timeout: still held
     np.testing.assert_allclose(v, 0.2)
+    assert stale() == 0.0
     v, trig, stats = rig.step()                  # beyond it: zero
     np.testing.assert_array_equal(v, 0.0)
-    assert trig == 0.0 and stats["stale"] == 1
+    assert trig == 0.0 and stats["stale"] == 1 and stale() == 1.0
     rig.send(pack_packet(2, [0.0, 0.0, 0.1]))    # it comes back with the next packet
     v, _, _ = rig.step()
     np.testing.assert_allclose(v, [0, 0, 0.1])
+    assert stale() == 0.0
 
 
 def test_sequence_numbers_wrap(rig):

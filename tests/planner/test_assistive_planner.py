@@ -163,7 +163,7 @@ def test_ports():
               for i in range(planner.num_input_ports())]
     assert inputs == [("velocity", 2), ("trigger", 1), ("X_WT", 7), ("contact", 1),
                       ("grasp_state", 1), ("p_WObject", 3), ("p_WMouth", 3),
-                      ("sudden_motion", 1), ("fault", 1), ("reset", 1)]
+                      ("sudden_motion", 1), ("fault", 1), ("reset", 1), ("hmi_stale", 1)]
     outputs = [(planner.get_output_port(i).get_name(), planner.get_output_port(i).size())
                for i in range(planner.num_output_ports())]
     assert outputs == [("V_WT_commanded", 6), ("hand_command", 2), ("payload_kg", 1),
