@@ -82,3 +82,37 @@ def test_run_drinking_hmi_udp_on_a_busy_port_is_a_one_line_error(tmp_path, capsy
         busy.close()
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "hmi.udp: UdpHmiSource: cannot bind UDP" in err[0], err
+
+
+def test_a_loopback_client_drives_reach(tmp_path):
+    path = tmp_path / "reach_udp.scenario.yaml"
+    path.write_text("base: reach\nhmi: {udp: {port: 0}}\nrecording: {html: false}\n")
+    built = build_diagram(load_scenario(str(path)))
+    source = built.parts["hmi"].systems["hmi"]
+    assert "velocity_profile" not in built.parts
+    station = built.station
+    context = built.create_context()
+    simulator = Simulator(built.diagram, context)
+    simulator.Initialize()
+    sc = station.diagram.GetMyContextFromRoot(context)
+    p0 = station.output("arm.X_WT").Eval(sc)[4:].copy()
+    client = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        for k in range(25):  # 0.5 s at 4 cm/s along x
+            client.sendto(pack_packet(k, [0.04, 0.0, 0.0]), ("127.0.0.1", source.port))
+            simulator.AdvanceTo(0.02 * (k + 1))
+    finally:
+        client.close()
+        source.close()
+    moved = station.output("arm.X_WT").Eval(sc)[4:] - p0
+    assert moved[0] > 0.012 and np.all(np.abs(moved[1:]) < 0.004), moved
+
+
+def test_reach_refuses_a_participant_hmi(tmp_path, capsys):
+    from assistive_drake.cli import main
+    path = tmp_path / "bad.scenario.yaml"
+    path.write_text("base: reach\nhmi: {ideal: {}}\n")
+    assert main(["run", str(path), "--no-html", "--no-progress", "--duration", "0.1",
+                 "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "the reach diagram has no task for a participant" in err[0]

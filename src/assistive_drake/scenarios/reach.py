@@ -18,6 +18,7 @@ from ..control import VelocityProfileSource
 from ..control.virtual_environment import walls_from_params
 from ..hand.grasp_placement import arm_posture_hook
 from ..head_script import HeadScript, add_head_script
+from ..hmi_config import HmiConfig
 from ..parts import BuiltDiagram, add_logs, finish
 from ..scenario import Scenario
 from ..station import add_station
@@ -47,6 +48,10 @@ class ReachScenario(Scenario):
     measures (``seated_user``: the face-contact case)."""
     start_positions: typing.List[float] = dataclasses.field(default_factory=list)
     """The arm's joint positions at the start (rad); empty: the model's defaults."""
+    hmi: typing.Optional[HmiConfig] = None
+    """An HMI (``{udp: {port: P}}``: a decoder process, ``assistive-drake hmi-send``;
+    ``scripted``, ``switch``, ...) commands the TCP's linear velocity instead of ``profile``
+    (its 2 or 3 components; a 2-D HMI moves the hand parallel to the table)."""
     head: HeadScript = dataclasses.field(default_factory=HeadScript)
     """The articulated user's head (a scene with ``seated_user_articulated.sdf``): its
     scripted motion (empty: held at rest). A static user has no head to script."""
@@ -60,7 +65,12 @@ def check(scenario: ReachScenario, where: str) -> None:
     if arm is None or arm.kernel is None:
         raise ScenarioError(f"{where}: drivers.arm.kernel: the reach diagram drives the arm "
                             f"with the control kernel")
-    if not scenario.profile:
+    if scenario.hmi is not None:
+        scenario.hmi.check(where)
+        if scenario.hmi.kind(where) in ("participant", "ideal"):
+            raise ScenarioError(f"{where}: hmi: the reach diagram has no task for a "
+                                f"participant; use udp, scripted, switch or voice")
+    elif not scenario.profile:
         raise ScenarioError(f"{where}: profile: expected at least one segment")
     for i, segment in enumerate(scenario.profile):
         check_number(where, f"profile[{i}].duration", segment.duration, low=0.0, low_open=True)
@@ -85,6 +95,23 @@ def profile_source(segments: list[ReachSegment]) -> VelocityProfileSource:
     return VelocityProfileSource(times, velocities, hold=segments[-1].duration)
 
 
+def _add_hmi_command(builder, scenario, station):
+    """The scenario's HMI into ``arm.V_WT_commanded``: its velocity as the linear part."""
+    from pydrake.systems.primitives import MatrixGain
+    from ..parts import add_hmi
+    where = scenario.source or scenario.name
+    hmi = add_hmi(builder, scenario.hmi, where=where)
+    if hmi.inputs:
+        raise ScenarioError(f"{where}: hmi: a {hmi.kind} HMI needs inputs the reach diagram "
+                            f"does not give ({', '.join(hmi.inputs)}); use udp or scripted")
+    embed = np.zeros((6, hmi.dims))
+    embed[3:3 + hmi.dims, :] = np.eye(hmi.dims)
+    gain = builder.AddNamedSystem("hmi_to_V_WT", MatrixGain(embed))
+    builder.Connect(hmi.velocity, gain.get_input_port())
+    builder.Connect(gain.get_output_port(), station.input("arm.V_WT_commanded"))
+    return hmi
+
+
 def segment_times(segments) -> list[tuple[str, float, float]]:
     """(name, start, end) of each segment."""
     ends = np.cumsum([s.duration for s in segments])
@@ -93,7 +120,7 @@ def segment_times(segments) -> list[tuple[str, float, float]]:
 
 def _metrics(built: BuiltDiagram, meter: ContactForceMeter):
     walls = walls_from_params(built.scenario.drivers.arm.kernel.walls)
-    segments = segment_times(built.scenario.profile)
+    segments = [] if built.scenario.hmi else segment_times(built.scenario.profile)
 
     def metrics(initial: Context, final: Context) -> dict:
         log = built.logs.read(final)
@@ -136,6 +163,7 @@ def _figure(built: BuiltDiagram):
         log = built.logs.read(context)
         return plot_reach(log.times, log.trace("pose")[4:], log.trace("desired")[4:],
                           log.trace("collision")[0], log.trace("force")[0],
+                          [] if built.scenario.hmi else
                           segment_times(built.scenario.profile),
                           built.scenario.drivers.arm.kernel.walls)
     return figure
@@ -164,9 +192,13 @@ def build(scenario: ReachScenario, meshcat: Meshcat | None = None) -> BuiltDiagr
     elif scenario.head.head_motion:
         raise ScenarioError(f"{where}: head.head_motion: the scene has no articulated user "
                             f"{user!r} (seated_user_articulated.sdf) to move")
-    source = builder.AddNamedSystem("velocity_profile", profile_source(scenario.profile))
-    builder.Connect(source.get_output_port_V_WT_commanded(),
-                    station.input("arm.V_WT_commanded"))
+    if scenario.hmi is not None:
+        source = _add_hmi_command(builder, scenario, station)
+        parts["hmi"] = source
+    else:
+        source = builder.AddNamedSystem("velocity_profile", profile_source(scenario.profile))
+        builder.Connect(source.get_output_port_V_WT_commanded(),
+                        station.input("arm.V_WT_commanded"))
     plant = station.plant
     others = []
     for i, name in enumerate(scenario.contact_with):
@@ -182,6 +214,8 @@ def build(scenario: ReachScenario, meshcat: Meshcat | None = None) -> BuiltDiagr
                               "force": meter.get_output_port_force()}, scenario.log_period)
     built = finish(builder, station, meshcat=meshcat, logs=logs,
                    parts={"velocity_profile": source, "meter": meter, **parts})
+    if scenario.hmi is not None:
+        del built.parts["velocity_profile"]
     built.metrics = _metrics(built, meter)
     built.figure = _figure(built)
     return built
