@@ -134,14 +134,15 @@ def test_misplaced_faults_are_one_line_errors_exit_2(tmp_path, capsys, text, fra
     assert len(err) == 1 and fragment in err[0], err
 
 
-@pytest.mark.parametrize("entry", [
-    "{kind: encoder_freeze, joint: 1, at: 0.1}", "{kind: encoder_freeze, joint: 1, at: 0.1, "
-    "value: 0.5}", "{kind: encoder_offset, joint: 2, at: 0.1, value: 0.01}",
-    "{kind: actuator_limp, joint: 6, at: 0.1, until: 0.2}",
-    "{kind: torque_loss, joint: 0, at: 0.1, value: 0.5}",
-    "{kind: torque_bias, joint: 3, at: 0.1, value: 0.5}"])
-def test_every_arm_fault_kind_runs_from_a_scenario_file(tmp_path, entry):
+def test_every_arm_fault_kind_runs_from_a_scenario_file(tmp_path):
+    """All of them in one file, each on its own joint, the monitor watching."""
     path = tmp_path / "f.scenario.yaml"
-    path.write_text(f"base: reach\nfaults:\n- {entry}\nhealth: {{}}\n")
+    path.write_text("base: reach\nhealth: {}\nfaults:\n"
+                    "- {kind: encoder_freeze, joint: 1, at: 0.1}\n"
+                    "- {kind: encoder_freeze, joint: 4, at: 0.1, value: 0.5}\n"
+                    "- {kind: encoder_offset, joint: 2, at: 0.1, value: 0.01}\n"
+                    "- {kind: actuator_limp, joint: 6, at: 0.1, until: 0.2}\n"
+                    "- {kind: torque_loss, joint: 0, at: 0.1, value: 0.5}\n"
+                    "- {kind: torque_bias, joint: 3, at: 0.1, value: 0.5}\n")
     assert main(["run", str(path), "--no-html", "--no-progress", "--duration", "0.3",
                  "--out", str(tmp_path / "o")]) == 0
