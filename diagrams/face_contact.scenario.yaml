@@ -10,6 +10,7 @@
 # benchmarks/bench_face_contact.py runs it with the reflexes on and off, and case (b).
 #   assistive-drake run face_contact      → peak_contact_force_N (limit: the face, 65 N)
 base: reach
+diagram: reach
 description: "ISO/TS 15066 (a): the hand into the face at 0.25 m/s, head wall off, reflexes on"
 directives:                                 # the drinking scene, the user's head on slides
 - add_directives:
