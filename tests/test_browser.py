@@ -78,5 +78,5 @@ def test_the_live_url_shows_the_running_scene(tmp_path, live_run):
     assert pixels > 150
     assert proc.poll() is None  # still running
     proc.send_signal(signal.SIGINT)
-    proc.communicate(timeout=60)
-    assert proc.returncode == 0
+    out, _ = proc.communicate(timeout=60)
+    assert proc.returncode == 0, out[-2000:]
