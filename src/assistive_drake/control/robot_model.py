@@ -19,6 +19,8 @@ from pydrake.math import RigidTransform_, atan2, cos, inv, sin, sqrt
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
+from . import robot_model_jit
+
 __all__ = ["RobotModel", "RobotKinematics", "pose_vector", "pose_from_vector",
            "quaternion_error", "quaternion_exp", "quaternion_from_rotation_matrix",
            "quaternion_multiply", "rotation_vector", "rotation_error", "scalar_value",
@@ -220,6 +222,11 @@ class RobotModel:
         self._zero3 = np.zeros(3)
         self._axes = np.hstack([np.zeros((3, 1)), np.eye(3)])
         self._payload_mass = None
+        # The compiled float path (robot_model_jit), where numba is there and the plant is a
+        # tree of revolute and weld joints; it does not touch self.context.
+        self._chain = (robot_model_jit.chain_model(plant_float, tcp_frame, elbow_frame)
+                       if T == float else None)
+        self._chain_payload = 0.0
 
     def set_state(self, x) -> None:
         self.plant.SetPositionsAndVelocities(self.context, x)
@@ -229,6 +236,7 @@ class RobotModel:
         equal to the one already set costs no binding call."""
         if self.payload is None:
             return
+        self._chain_payload = float(scalar_value(mass))
         if isinstance(mass, float) and self._payload_mass == mass:
             return
         self.payload.SetMass(self.context, mass)
@@ -279,11 +287,16 @@ class RobotModel:
         (M, M⁻¹, g, Cq̇), Ṁq̇ and the elbow's Jacobian and position, each from one binding call
         (the fused kernel's one cache entry per step). ``payload_kg``: the mass at the TCP
         (None: keep what the context has). ``inverse=False``: no M⁻¹ (a caller that
-        inverts M itself)."""
+        inverts M itself). On the float path with numba, one compiled call
+        (:mod:`.robot_model_jit`; Ṁq̇ exact there) that leaves ``self.context`` as it was."""
         plant, context = self.plant, self.context
         n = self.nq
         x = np.asarray(x)
         q, v = x[:n], x[n:]
+        if self._chain is not None:
+            return self._compiled_kinematics(q, v, payload_kg, dynamics or mass_rate,
+                                             mass_rate, elbow and self.elbow is not None,
+                                             inverse)
         plant.SetPositionsAndVelocities(context, x)
         if payload_kg is not None:
             self.set_payload_mass(payload_kg)
@@ -308,6 +321,18 @@ class RobotModel:
         if mass_rate:
             Mdot_v = self.mass_matrix_rate_times_v(q, v, M)
         return RobotKinematics(q, v, R_WT, p_WT, J, M, M_inv, g, Cv, Mdot_v, J_e, p_e)
+
+    def _compiled_kinematics(self, q, v, payload_kg, dynamics, mass_rate, elbow, inverse):
+        if payload_kg is not None and self.payload is not None:
+            self._chain_payload = float(payload_kg)
+        R_WT, p_WT, J, M, g, Cv, Mdot_v, J_e, p_e = self._chain.evaluate(
+            q, v, self._chain_payload, dynamics, elbow)
+        if not dynamics:
+            M = g = Cv = None
+        return RobotKinematics(q, v, R_WT, p_WT, J, M,
+                               inv(M) if dynamics and inverse else None, g, Cv,
+                               Mdot_v if mass_rate else None,
+                               J_e if elbow else None, p_e if elbow else None)
 
 
 def with_base_motion(k: RobotKinematics, port, context) -> RobotKinematics:
