@@ -39,6 +39,21 @@ def test_tip_jacobians_match_finite_differences(kin):
             np.testing.assert_allclose((p1 - p0[finger]) / 1e-7, J[finger][:, j], atol=1e-6)
 
 
+def test_compiled_tip_jacobians_equal_drake_s(kin):
+    """With numba the Jacobians come from robot_model_jit; Drake's calls give the same."""
+    if kin._chain is None:
+        pytest.skip("numba not installed")
+    drake = HandKinematics("package://assistive_drake/hand5.sdf", make_parser)
+    drake._chain = None
+    rng = np.random.default_rng(2)
+    for _ in range(10):
+        q = rng.uniform(-0.5, 1.2, 15)
+        compiled, reference = kin.tip_jacobians(q), drake.tip_jacobians(q)
+        for finger in FINGERS:
+            np.testing.assert_allclose(compiled[finger], reference[finger], rtol=0,
+                                       atol=1e-12)
+
+
 def test_first_touch_of_the_proximal_phalanx_matches_the_geometry(kin):
     """The inner face of the proximal phalanx, 8 mm inside the finger's centre line through
     the knuckle K, touches the 7.2 cm cylinder about the tcp C when the centre line's distance

@@ -38,10 +38,26 @@ class ChainModel:
     """The plant's tree as arrays, and the compiled evaluation of it."""
 
     def __init__(self, parent, dof, X_PF, axis, X_MB, mass, com, I_cm, payload, tcp, X_BT,
-                 elbow, X_BE, gravity, reflected):
+                 elbow, X_BE, gravity, reflected, positions):
         self.args = (parent, dof, X_PF, axis, X_MB, mass, com, I_cm, payload, tcp, X_BT,
                      elbow, X_BE, gravity, reflected)
         self.nv = int(reflected.shape[0])
+        self._positions = positions
+
+    def frame_points(self, plant, names) -> tuple:
+        """(bodies, points) of frames of ``plant`` (the plant this model was made of), for
+        :meth:`point_jacobians`."""
+        frames = [plant.GetFrameByName(name) for name in names]
+        bodies = np.array([self._positions[f.body().index()] for f in frames], dtype=np.int64)
+        points = np.array([f.GetFixedPoseInBodyFrame().translation() for f in frames])
+        return bodies, points
+
+    def point_jacobians(self, q, frame_points: tuple) -> np.ndarray:
+        """(frames × 3 × nv): the translational Jacobians, in world, of the frames' origins
+        (:meth:`frame_points`) at positions ``q``."""
+        parent, dof, X_PF, axis, X_MB = self.args[:5]
+        return _point_jacobians(np.ascontiguousarray(q, dtype=float), parent, dof, X_PF, axis,
+                                X_MB, *frame_points)
 
     def evaluate(self, q, v, payload_kg: float, dynamics: bool, elbow: bool):
         """(R_WT, p_WT, J_WT, M, g, Cq̇, Ṁq̇, J_elbow, p_elbow); M ... Ṁq̇ are zeros without
@@ -55,8 +71,9 @@ def _matrix(X) -> np.ndarray:
     return np.asarray(X.GetAsMatrix4())
 
 
-def chain_model(plant, tcp_frame: str, elbow_frame: str = "") -> "ChainModel | None":
-    """The compiled model of a finalized float plant, or None where it does not apply (numba
+def chain_model(plant, tcp_frame: str = "", elbow_frame: str = "") -> "ChainModel | None":
+    """The compiled model of a finalized float plant (its TCP: ``tcp_frame``, or the last
+    body's frame without one), or None where it does not apply (numba
     missing or disabled, a joint other than revolute or weld, q ≠ v, a payload body that is
     not a point mass)."""
     if not AVAILABLE or plant.num_positions() != plant.num_velocities():
@@ -118,11 +135,11 @@ def chain_model(plant, tcp_frame: str, elbow_frame: str = "") -> "ChainModel | N
             raise ValueError(f"chain_model: frame {name!r} is on the world")
         return position[f.body().index()], _matrix(f.GetFixedPoseInBodyFrame())
 
-    tcp, X_BT = frame(tcp_frame)
+    tcp, X_BT = frame(tcp_frame) if tcp_frame else (n - 1, np.eye(4))  # none: the last body
     elbow, X_BE = frame(elbow_frame)
     gravity = np.asarray(plant.gravity_field().gravity_vector(), dtype=float)
     return ChainModel(parent, dof, X_PF, axis, X_MB, mass, com, I_cm, payload, tcp, X_BT,
-                      elbow, X_BE, gravity, reflected)
+                      elbow, X_BE, gravity, reflected, position)
 
 
 def _jit(function):
@@ -157,9 +174,11 @@ if AVAILABLE:
         out[2, 0], out[2, 1], out[2, 2] = t * x * z - s * y, t * y * z + s * x, t * z * z + c
 
     @_jit
-    def _evaluate(q, v, payload_kg, dynamics, want_elbow, parent, dof, X_PF, axis, X_MB,
-                  mass, com, I_cm, payload, tcp, X_BT, elbow, X_BE, gravity, reflected):
-        nb, nv = parent.shape[0], reflected.shape[0]
+    def _tree(q, v, parent, dof, X_PF, axis, X_MB):
+        """Poses, velocities and q̈ = 0 accelerations of every body, and the joints' axes,
+        origins, ȧ and origin velocities, in world; anc[k, j]: joint j is between body k and
+        the world."""
+        nb, nv = parent.shape[0], v.shape[0]
         R = np.empty((nb, 3, 3))
         p, w, vo = np.empty((nb, 3)), np.empty((nb, 3)), np.empty((nb, 3))
         al, ac = np.empty((nb, 3)), np.empty((nb, 3))  # ᾱ and the origin's ā (q̈ = 0)
@@ -215,7 +234,34 @@ if AVAILABLE:
             y0, y1, y2 = _cross(l0, l1, l2, r0, r1, r2)
             z0, z1, z2 = _cross(w0, w1, w2, x0, x1, x2)
             ac[k, 0], ac[k, 1], ac[k, 2] = b0 + y0 + z0, b1 + y1 + z1, b2 + y2 + z2
+        return R, p, w, vo, al, ac, aj, oj, adj, voj, anc
 
+    @_jit
+    def _point_jacobian(anc, aj, oj, k, x0, x1, x2, out):
+        """out (3×nv) ← the translational Jacobian of the world point x on body k."""
+        for j in range(aj.shape[0]):
+            if anc[k, j]:
+                out[0, j], out[1, j], out[2, j] = _cross(
+                    aj[j, 0], aj[j, 1], aj[j, 2], x0 - oj[j, 0], x1 - oj[j, 1], x2 - oj[j, 2])
+
+    @_jit
+    def _point_jacobians(q, parent, dof, X_PF, axis, X_MB, bodies, points):
+        R, p, _, _, _, _, aj, oj, _, _, anc = _tree(q, np.zeros(q.shape[0]), parent, dof,
+                                                   X_PF, axis, X_MB)
+        out = np.zeros((bodies.shape[0], 3, q.shape[0]))
+        for f in range(bodies.shape[0]):
+            k = bodies[f]
+            t0, t1, t2 = _mv(R[k], points[f, 0], points[f, 1], points[f, 2])
+            _point_jacobian(anc, aj, oj, k, p[k, 0] + t0, p[k, 1] + t1, p[k, 2] + t2, out[f])
+        return out
+
+    @_jit
+    def _evaluate(q, v, payload_kg, dynamics, want_elbow, parent, dof, X_PF, axis, X_MB,
+                  mass, com, I_cm, payload, tcp, X_BT, elbow, X_BE, gravity, reflected):
+        nv = reflected.shape[0]
+        R, p, w, vo, al, ac, aj, oj, adj, voj, anc = _tree(q, v, parent, dof, X_PF, axis,
+                                                           X_MB)
+        nb = parent.shape[0]
         R_WT = np.empty((3, 3))
         _mm(R[tcp], X_BT, R_WT)
         t0, t1, t2 = _mv(R[tcp], X_BT[0, 3], X_BT[1, 3], X_BT[2, 3])
@@ -224,18 +270,12 @@ if AVAILABLE:
         for j in range(nv):
             if anc[tcp, j]:
                 J[0, j], J[1, j], J[2, j] = aj[j, 0], aj[j, 1], aj[j, 2]
-                J[3, j], J[4, j], J[5, j] = _cross(
-                    aj[j, 0], aj[j, 1], aj[j, 2], p_WT[0] - oj[j, 0], p_WT[1] - oj[j, 1],
-                    p_WT[2] - oj[j, 2])
+        _point_jacobian(anc, aj, oj, tcp, p_WT[0], p_WT[1], p_WT[2], J[3:])
         J_e, p_e = np.zeros((3, nv)), np.zeros(3)
         if want_elbow and elbow >= 0:
             t0, t1, t2 = _mv(R[elbow], X_BE[0, 3], X_BE[1, 3], X_BE[2, 3])
             p_e[0], p_e[1], p_e[2] = p[elbow, 0] + t0, p[elbow, 1] + t1, p[elbow, 2] + t2
-            for j in range(nv):
-                if anc[elbow, j]:
-                    J_e[0, j], J_e[1, j], J_e[2, j] = _cross(
-                        aj[j, 0], aj[j, 1], aj[j, 2], p_e[0] - oj[j, 0], p_e[1] - oj[j, 1],
-                        p_e[2] - oj[j, 2])
+            _point_jacobian(anc, aj, oj, elbow, p_e[0], p_e[1], p_e[2], J_e)
         M, g, Cv, Mdv = np.zeros((nv, nv)), np.zeros(nv), np.zeros(nv), np.zeros(nv)
         if not dynamics:
             return R_WT, p_WT, J, M, g, Cv, Mdv, J_e, p_e

@@ -25,6 +25,8 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, CoulombFriction
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import DiagramBuilder
 
+from ..control import robot_model_jit
+
 __all__ = ["FINGERS", "FingerPosture", "HandKinematics", "ObjectScene"]
 
 #: The fingers of hand5, in the model's joint order.
@@ -91,12 +93,20 @@ class HandKinematics:
         self.effort = np.array([plant.get_joint_actuator(a).effort_limit()
                                 for a in plant.GetJointActuatorIndices()])
         self.tcp = plant.GetFrameByName("tcp").CalcPoseInWorld(self._context).translation()
+        # The compiled fingertip Jacobians (robot_model_jit), where numba is there.
+        self._chain = robot_model_jit.chain_model(plant)
+        self._tips = (self._chain.frame_points(plant, [f"{f}_tip" for f in FINGERS])
+                      if self._chain is not None else None)
 
     # Jacobians ---------------------------------------------------------------------------
 
     def tip_jacobians(self, q: np.ndarray, context=None) -> dict:
         """``{finger: J_f}``: 3×3 Jacobian of the fingertip point w.r.t. the finger's joints,
-        palm frame, at hand posture ``q`` (all 15 joints)."""
+        palm frame, at hand posture ``q`` (all 15 joints). ``context``: the plant context to
+        use on Drake's path (the compiled one needs none)."""
+        if self._chain is not None:
+            J = self._chain.point_jacobians(q, self._tips)
+            return {f: J[i][:, self.finger_v[f]] for i, f in enumerate(FINGERS)}
         plant = self.plant
         context = self._context if context is None else context
         plant.SetPositions(context, q)
