@@ -10,6 +10,7 @@ import pytest
 from assistive_drake import load_scenario
 from assistive_drake.cli import main
 from assistive_drake.safety import ActuatorFaults, EncoderFaults, FaultConfig, check_faults
+from assistive_drake.safety.faults import CameraBlackout, HmiLinkFaults, TorqueSensorFaults
 from assistive_drake.station import make_station
 from assistive_drake.validation import ScenarioError
 
@@ -21,6 +22,51 @@ def _eval(system, port, value, t, held=None):
     if held is not None:
         context.SetDiscreteState(held)
     return system.GetOutputPort(port).Eval(context)
+
+
+def _port_names(system):
+    return ([system.get_input_port(i).get_name() for i in range(system.num_input_ports())],
+            [system.get_output_port(i).get_name() for i in range(system.num_output_ports())])
+
+
+def test_port_names_and_typed_accessors():
+    """Each fault system's ports as its docstring's port block names them."""
+    cases = [(EncoderFaults([], 2, 0.001), ["state"], ["encoder_state"]),
+             (ActuatorFaults([], 2), ["commanded"], ["applied"]),
+             (TorqueSensorFaults([], 2), ["applied"], ["measured"]),
+             (HmiLinkFaults([], 2, 0.02), ["velocity", "trigger"],
+              ["velocity", "trigger", "stale", "link_stats"]),
+             (CameraBlackout([]), ["image"], ["image"])]
+    for system, inputs, outputs in cases:
+        assert _port_names(system) == (inputs, outputs), type(system).__name__
+        for name in inputs:
+            assert getattr(system, f"get_input_port_{name}")().get_name() == name
+        for name in outputs:
+            assert getattr(system, f"get_output_port_{name}")().get_name() == name
+    assert TorqueSensorFaults.__doc__.count("- applied") == 1
+    assert "- link_stats" in HmiLinkFaults.__doc__ and "- image" in CameraBlackout.__doc__
+
+
+def test_torque_bias_adds_to_its_joint_while_active():
+    system = TorqueSensorFaults([FaultConfig("torque_bias", joint=1, at=1.0, until=2.0,
+                                             value=1.5)], 3)
+    u = np.array([0.1, -0.2, 0.3])
+    np.testing.assert_array_equal(_eval(system, "measured", u, 0.5), u)
+    np.testing.assert_allclose(_eval(system, "measured", u, 1.5), [0.1, 1.3, 0.3])
+    np.testing.assert_array_equal(_eval(system, "measured", u, 2.5), u)
+
+
+def test_a_camera_blackout_is_black_and_the_same_size_only_while_active():
+    from pydrake.systems.sensors import ImageRgba8U
+    system = CameraBlackout([FaultConfig("camera_blackout", at=1.0, until=2.0)])
+    image = ImageRgba8U(4, 3)
+    image.mutable_data[:] = 200
+    for t, black in ((0.5, False), (1.5, True), (2.5, False)):
+        out = _eval(system, "image", image, t)
+        assert (out.width(), out.height()) == (4, 3)
+        rgb, alpha = out.data[:, :, :3], out.data[:, :, 3]
+        assert np.all(rgb == 0) == black and np.all(rgb == 200) != black
+        assert np.all(alpha == (255 if black else 200))
 
 
 def test_encoder_freeze_and_offset():
