@@ -38,6 +38,21 @@ class PlannerTransition(typing.NamedTuple):
     sudden motion)."""
 
 
+class _Log(tuple):
+    """An append-only record of immutable entries, kept in abstract state: Drake clones
+    abstract state at every update (``copy.deepcopy`` for Python values), which walked the
+    whole growing tuple at 50 Hz; immutable, it is its own copy."""
+
+    def __deepcopy__(self, memo):
+        return self
+
+    def __copy__(self):
+        return self
+
+    def __add__(self, other):
+        return _Log(tuple.__add__(self, other))
+
+
 class PlannerEvent(typing.NamedTuple):
     """Something the planner did not do, and why (a trigger where no skill applies)."""
     t: float
@@ -191,8 +206,8 @@ class AssistivePlanner(LeafSystem):
         x0[S["t_payload"]] = -1e9
         x0[S["suggestion"]] = -1.0
         self._state = self.DeclareDiscreteState(x0)
-        self._records = self.DeclareAbstractState(model_value=Value[object](()))
-        self._events = self.DeclareAbstractState(model_value=Value[object](()))
+        self._records = self.DeclareAbstractState(model_value=Value[object](_Log()))
+        self._events = self.DeclareAbstractState(model_value=Value[object](_Log()))
         self._mass = self.DeclareNumericParameter(BasicVector([float(object_mass)]))
         xd = {self.xd_ticket()}
         self._outputs = {
