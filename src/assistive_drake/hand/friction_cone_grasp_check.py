@@ -256,8 +256,7 @@ class FrictionConeGraspCheck(LeafSystem):
 
     def estimate_forces(self, q, tau) -> np.ndarray:
         """f_ext (5 × 3, palm frame) from hand posture ``q`` and joint torques ``tau``."""
-        J = self._kin.tip_jacobians(np.asarray(q, dtype=float), self._context)
-        Js = np.stack([J[f] for f in FINGERS])                       # (5, 3, 3)
+        Js = self._kin.tip_jacobian_stack(np.asarray(q, dtype=float), self._context)  # (5,3,3)
         t = np.asarray(tau, dtype=float)[self._finger_v][..., None]  # (5, 3, 1)
         lam2 = self._params.regularization ** 2
         A = Js @ np.swapaxes(Js, 1, 2) + lam2 * np.eye(3)
@@ -291,8 +290,7 @@ class FrictionConeGraspCheck(LeafSystem):
     def estimate_and_classify(self, q, tau, f_fd):
         """:meth:`estimate_forces` then :meth:`classify` as one compiled call
         (:func:`.grasp_check_jit.estimate_and_classify`): (GraspState, γ̃, f̃, f_ext)."""
-        J = self._kin.tip_jacobians(np.asarray(q, dtype=float), self._context)
-        Js = np.stack([J[f] for f in FINGERS])
+        Js = self._kin.tip_jacobian_stack(np.asarray(q, dtype=float), self._context)
         t = np.asarray(tau, dtype=float)[self._finger_v]
         code, gamma, f_tilde, f_ext = grasp_check_jit.estimate_and_classify(
             Js, t, np.asarray(f_fd, dtype=float), *self._jit_params, self._thumb,

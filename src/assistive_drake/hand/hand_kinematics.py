@@ -97,6 +97,7 @@ class HandKinematics:
         self._chain = robot_model_jit.chain_model(plant)
         self._tips = (self._chain.frame_points(plant, [f"{f}_tip" for f in FINGERS])
                       if self._chain is not None else None)
+        self._tip_cols = np.stack([self.finger_v[f] for f in FINGERS])[:, None, :]
 
     # Jacobians ---------------------------------------------------------------------------
 
@@ -105,8 +106,7 @@ class HandKinematics:
         palm frame, at hand posture ``q`` (all 15 joints). ``context``: the plant context to
         use on Drake's path (the compiled one needs none)."""
         if self._chain is not None:
-            J = self._chain.point_jacobians(q, self._tips)
-            return {f: J[i][:, self.finger_v[f]] for i, f in enumerate(FINGERS)}
+            return dict(zip(FINGERS, self.tip_jacobian_stack(q)))
         plant = self.plant
         context = self._context if context is None else context
         plant.SetPositions(context, q)
@@ -118,6 +118,15 @@ class HandKinematics:
                 world, world)
             out[finger] = J[:, self.finger_v[finger]]
         return out
+
+    def tip_jacobian_stack(self, q: np.ndarray, context=None) -> np.ndarray:
+        """The :meth:`tip_jacobians` as one (fingers × 3 × 3) array, in :data:`FINGERS`
+        order (on the compiled path: one call and one gather, no per-finger arrays)."""
+        if self._chain is None:
+            J = self.tip_jacobians(q, context)
+            return np.stack([J[f] for f in FINGERS])
+        return np.take_along_axis(self._chain.point_jacobians(q, self._tips), self._tip_cols,
+                                  axis=2)
 
     def tip_positions(self, q: np.ndarray) -> dict:
         """``{finger: p}``: fingertip points in the palm frame at posture ``q``."""
