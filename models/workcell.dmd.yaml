@@ -37,6 +37,12 @@ directives:
 - add_weld:
     parent: arm7::flange
     child: hand5::mount
+# The robot's self-collision is not modelled: arm7.sdf and hand5.sdf each ignore their own
+# links' pairs, and this ignores the hand's against the arm's (~6 % of a drinking step).
+- add_collision_filter_group:
+    name: robot
+    member_groups: [arm7::arm_links, hand5::hand_links]
+    ignored_collision_filter_groups: [robot]
 
 - add_frame:
     name: user_seat
