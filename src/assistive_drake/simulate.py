@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import gc
 import logging
 import time
 from pathlib import Path
@@ -59,31 +60,15 @@ def simulate(built: BuiltDiagram, duration: float | None = None, *,
     if live:
         chunk = min(chunk, 0.1)  # Ctrl-C is seen between chunks
     simulator.ResetStatistics()  # the realtime pacing counts from here, not Initialize()
+    # What exists now (Drake's, numba's, scipy's modules; the diagram) lives the whole run:
+    # frozen, the collector's full passes do not walk it every few thousand steps (~4 %).
+    gc.collect()
+    gc.freeze()
     start = time.perf_counter()
-    interrupted = False
-    with tqdm(total=duration, unit="sim s", disable=not progress,
-              bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} sim s [{elapsed}<{remaining}]",
-              desc=scenario.name) as bar:
-        t = 0.0
-        try:
-            while t < duration - 1e-12:
-                t_next = min(duration, t + chunk)
-                simulator.AdvanceTo(t_next)
-                bar.update(t_next - t)
-                t = t_next
-                if progress:
-                    text = built.status(context) if built.status is not None else ""
-                    if live:
-                        rate = t / max(time.perf_counter() - start, 1e-9)
-                        text = f"{text} | {rate:.2f}x real time".lstrip(" |")
-                    if text:
-                        bar.set_postfix_str(text, refresh=False)
-                if built.done is not None and built.done(context):
-                    break
-        except KeyboardInterrupt:
-            if not live:
-                raise
-            interrupted = True
+    try:
+        interrupted = _advance(simulator, built, duration, chunk, progress, live, start)
+    finally:
+        gc.unfreeze()
     wall = time.perf_counter() - start
     if visualizer is not None:
         visualizer.StopRecording()
@@ -103,6 +88,36 @@ def simulate(built: BuiltDiagram, duration: float | None = None, *,
         metrics.update(built.metrics(initial, context))
     _log.info("simulated %.3f s in %.3f s wall", metrics["sim_time_s"], wall)
     return RunResult(metrics=metrics, simulator=simulator)
+
+
+def _advance(simulator, built, duration, chunk, progress, live, start) -> bool:
+    """Advances ``simulator`` to ``duration`` in ``chunk`` steps under a tqdm bar, stopping
+    once ``built.done``; True if ``live`` and Ctrl-C ended it early."""
+    context = simulator.get_context()
+    with tqdm(total=duration, unit="sim s", disable=not progress,
+              bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} sim s [{elapsed}<{remaining}]",
+              desc=built.scenario.name) as bar:
+        t = 0.0
+        try:
+            while t < duration - 1e-12:
+                t_next = min(duration, t + chunk)
+                simulator.AdvanceTo(t_next)
+                bar.update(t_next - t)
+                t = t_next
+                if progress:
+                    text = built.status(context) if built.status is not None else ""
+                    if live:
+                        rate = t / max(time.perf_counter() - start, 1e-9)
+                        text = f"{text} | {rate:.2f}x real time".lstrip(" |")
+                    if text:
+                        bar.set_postfix_str(text, refresh=False)
+                if built.done is not None and built.done(context):
+                    break
+        except KeyboardInterrupt:
+            if not live:
+                raise
+            return True
+    return False
 
 
 def write_html(built: BuiltDiagram, path: str | Path) -> Path:
