@@ -72,8 +72,10 @@ def record_actuation(build, duration):
     simulator = Simulator(built.diagram, context)
     simulator.set_monitor(monitor)
     simulator.AdvanceTo(duration)
-    # The torque read at t_k was applied over the step that ended at t_k.
-    t = np.asarray(times) - scenario.plant_config.time_step
+    # Sampled, the torque read at t_k was applied over the step that ended at t_k; computed
+    # when read, it is the one of the step that starts at t_k.
+    lag = scenario.plant_config.time_step if station.plant.has_sampled_output_ports() else 0.0
+    t = np.asarray(times) - lag
     return {n: (t, np.asarray(u).T) for n, u in samples.items()}
 
 

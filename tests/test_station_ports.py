@@ -107,3 +107,39 @@ def test_hooks_run_before_finalize_and_build(scene):
     station = make_station(scene, pre_finalize=pre_finalize, pre_build=pre_build)
     assert calls == [("finalize", False), ("build", True)]
     assert _sizes(station, "out")["extra.value"] == 2
+
+
+@pytest.mark.parametrize("sampled", [True, False])
+def test_the_kernel_reads_the_torque_of_the_step_that_just_ended(scene, sampled):
+    """``arm.motor_torque`` (the observer's τ) at t_k is what the plant applied over
+    [t_(k−1), t_k]: its sampled net actuation at t_k, or, with ports computed when read, the
+    net actuation read at t_(k−1) (a one-step hold)."""
+    import copy
+
+    import numpy as np
+    from pydrake.systems.analysis import Simulator
+    config = copy.copy(scene.plant_config)
+    config.use_sampled_output_ports = sampled
+    station = make_station(_with_drivers(
+        dataclasses.replace(scene, plant_config=config),
+        arm=ArmDriver(kernel=ControlKernelParams()), hand=HandDriver(hold=HandHoldParams())))
+    d = station.diagram
+    context = d.CreateDefaultContext()
+    station.set_default_parameters(station.plant.GetMyMutableContextFromRoot(context))
+    for i in range(d.num_input_ports()):
+        port = d.get_input_port(i)
+        if not port.HasValue(context):
+            port.FixValue(context, np.zeros(port.size()))
+    d.GetInputPort("arm.V_WT_commanded").FixValue(context, [0, 0, 0, 0.05, 0, 0])
+    net, motor = d.GetOutputPort("arm7.net_actuation"), d.GetOutputPort("arm.motor_torque")
+    read = []
+    simulator = Simulator(d, context)
+    simulator.set_monitor(lambda c: read.append((net.Eval(c).copy(), motor.Eval(c).copy())))
+    simulator.AdvanceTo(0.05)
+    nets, motors = (np.array(x) for x in zip(*read))
+    assert np.ptp(nets[5:], axis=0).max() > 1e-3  # the torque changes step to step
+    if sampled:
+        np.testing.assert_array_equal(motors, nets)
+    else:
+        np.testing.assert_array_equal(motors[1:], nets[:-1])
+        assert np.abs(motors[1:] - nets[1:]).max() > 1e-6

@@ -128,7 +128,8 @@ def ArmControlKernel_(T):
 
         ``applied_actuation`` is the torque the joints received over the period that just
         ended: connect the plant's ``get_net_actuation_output_port(arm)``, not this system's
-        ``actuation`` (see :class:`MomentumObserver`). ``payload_kg`` is the mass held at the
+        ``actuation``, and hold it one period if the plant's ports are not sampled (see
+        :class:`MomentumObserver`). ``payload_kg`` is the mass held at the
         TCP (the grasped bottle); while it is not connected the numeric parameter
         ``payload_kg`` (default ``params.impedance.payload_kg``) is used. The impedance's
         gravity compensation and the observer's model both include it, so a held bottle

@@ -106,8 +106,8 @@ def MomentumObserver_(T):
         plant's sampled output: what it applied in the step that led to the current state),
         not the controller's output (that is the torque for the *next* period, before the
         plant's own limits). With a plant whose output ports are not sampled, the net
-        actuation is the next period's torque and the estimate is off by the torque's change
-        over one period (negligible at 1 kHz).
+        actuation is the next period's torque: hold it one period (a ``ZeroOrderHold``, as
+        the station's arm driver does).
 
         The model includes the payload at the TCP: the ``payload_kg`` input when it is
         connected (the grasped bottle's mass), else ``params.payload_kg``, so a held object

@@ -9,6 +9,7 @@ import typing
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ZeroOrderHold
 
 from ..base import BaseMotionTorque
 from ..safety import (ActuatorFaults, EncoderFaults, JointHealthMonitor, SafeStateTorque,
@@ -77,7 +78,7 @@ def add_arm_driver(builder: DiagramBuilder, station, config: ArmDriver) -> Drive
                                 f"got {len(params.detector.contact_threshold)}")
         encoder, commanded, applied = _add_faults(builder, station, robot.num_positions(),
                                                   state, actuation,
-                                                  plant.get_net_actuation_output_port(arm))
+                                                  _applied_actuation(builder, station))
         health = station.scenario.health
         safety = (_add_health_monitor(builder, health, robot, encoder, commanded, where)
                   if health is not None else None)
@@ -128,6 +129,21 @@ def _rides_on_base(station) -> bool:
     base = station.roles.get("base")
     return base is not None and _root_weld(station.plant, station.arm).parent_body(
     ).model_instance() == base
+
+
+def _applied_actuation(builder, station):
+    """The torque the arm's joints received over the step that just ended: the plant's net
+    actuation when its output ports are sampled (what it applied in the step that led to the
+    current state); otherwise that port is the torque of the step about to be taken, and a
+    one-step ``ZeroOrderHold`` gives the last step's."""
+    plant = station.plant
+    net = plant.get_net_actuation_output_port(station.arm)
+    if plant.has_sampled_output_ports():
+        return net
+    hold = builder.AddNamedSystem("applied_actuation_hold", ZeroOrderHold(
+        plant.time_step(), plant.num_actuated_dofs(station.arm)))
+    builder.Connect(net, hold.get_input_port())
+    return hold.get_output_port()
 
 
 def _add_faults(builder, station, n: int, state, actuation, applied):
