@@ -97,7 +97,9 @@ class HandKinematics:
         self._chain = robot_model_jit.chain_model(plant)
         self._tips = (self._chain.frame_points(plant, [f"{f}_tip" for f in FINGERS])
                       if self._chain is not None else None)
-        self._tip_cols = np.stack([self.finger_v[f] for f in FINGERS])[:, None, :]
+        cols = np.stack([self.finger_v[f] for f in FINGERS])  # (fingers, 3) velocity indices
+        self._tip_gather = (np.arange(len(FINGERS))[:, None, None], np.arange(3)[None, :, None],
+                            cols[:, None, :])
 
     # Jacobians ---------------------------------------------------------------------------
 
@@ -125,8 +127,7 @@ class HandKinematics:
         if self._chain is None:
             J = self.tip_jacobians(q, context)
             return np.stack([J[f] for f in FINGERS])
-        return np.take_along_axis(self._chain.point_jacobians(q, self._tips), self._tip_cols,
-                                  axis=2)
+        return self._chain.point_jacobians(q, self._tips)[self._tip_gather]
 
     def tip_positions(self, q: np.ndarray) -> dict:
         """``{finger: p}``: fingertip points in the palm frame at posture ``q``."""
