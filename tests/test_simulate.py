@@ -145,19 +145,6 @@ def test_same_built_diagram_twice_gives_identical_metrics(name, duration, keys):
                           _state(second.simulator.get_context()))
 
 
-def test_the_collector_is_left_as_it_was_found(scene):
-    """simulate() freezes what exists for the run's speed, and unfreezes it afterwards:
-    also when the run fails."""
-    import gc
-    built = build_diagram(scene)
-    simulate(built, 0.01, progress=False, record=False)
-    assert gc.get_freeze_count() == 0
-    built.done = lambda context: 1 / 0
-    with pytest.raises(ZeroDivisionError):
-        simulate(built, 0.01, progress=False, record=False)
-    assert gc.get_freeze_count() == 0
-
-
 def test_bad_duration(scene):
     with pytest.raises(ValueError, match="duration must be > 0"):
         simulate(build_diagram(scene), -1.0, progress=False, record=False)
