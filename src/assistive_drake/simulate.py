@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import gc
 import logging
 import time
 from pathlib import Path
@@ -60,43 +59,11 @@ def simulate(built: BuiltDiagram, duration: float | None = None, *,
     if live:
         chunk = min(chunk, 0.1)  # Ctrl-C is seen between chunks
     simulator.ResetStatistics()  # the realtime pacing counts from here, not Initialize()
-    # What exists now (Drake's, numba's, scipy's modules; the diagram) lives the whole run:
-    # frozen, the collector's full passes do not walk it every few thousand steps (~4 %).
-    gc.collect()
-    gc.freeze()
     start = time.perf_counter()
-    try:
-        interrupted = _advance(simulator, built, duration, chunk, progress, live, start)
-    finally:
-        gc.unfreeze()
-    wall = time.perf_counter() - start
-    if visualizer is not None:
-        visualizer.StopRecording()
-        visualizer.PublishRecording()
-    metrics = {
-        "scenario": scenario.name,
-        "sim_time_s": float(context.get_time()),
-        "wall_time_s": wall,
-        "realtime_factor": float(context.get_time()) / wall if wall > 0 else float("inf"),
-        "time_step_s": scenario.plant_config.time_step,
-        "seed": scenario.simulation.seed,
-        "build_time_s": built.build_time_s,
-    }
-    if interrupted:
-        metrics["interrupted"] = True
-    if built.metrics is not None:
-        metrics.update(built.metrics(initial, context))
-    _log.info("simulated %.3f s in %.3f s wall", metrics["sim_time_s"], wall)
-    return RunResult(metrics=metrics, simulator=simulator)
-
-
-def _advance(simulator, built, duration, chunk, progress, live, start) -> bool:
-    """Advances ``simulator`` to ``duration`` in ``chunk`` steps under a tqdm bar, stopping
-    once ``built.done``; True if ``live`` and Ctrl-C ended it early."""
-    context = simulator.get_context()
+    interrupted = False
     with tqdm(total=duration, unit="sim s", disable=not progress,
               bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} sim s [{elapsed}<{remaining}]",
-              desc=built.scenario.name) as bar:
+              desc=scenario.name) as bar:
         t = 0.0
         try:
             while t < duration - 1e-12:
@@ -116,8 +83,26 @@ def _advance(simulator, built, duration, chunk, progress, live, start) -> bool:
         except KeyboardInterrupt:
             if not live:
                 raise
-            return True
-    return False
+            interrupted = True
+    wall = time.perf_counter() - start
+    if visualizer is not None:
+        visualizer.StopRecording()
+        visualizer.PublishRecording()
+    metrics = {
+        "scenario": scenario.name,
+        "sim_time_s": float(context.get_time()),
+        "wall_time_s": wall,
+        "realtime_factor": float(context.get_time()) / wall if wall > 0 else float("inf"),
+        "time_step_s": scenario.plant_config.time_step,
+        "seed": scenario.simulation.seed,
+        "build_time_s": built.build_time_s,
+    }
+    if interrupted:
+        metrics["interrupted"] = True
+    if built.metrics is not None:
+        metrics.update(built.metrics(initial, context))
+    _log.info("simulated %.3f s in %.3f s wall", metrics["sim_time_s"], wall)
+    return RunResult(metrics=metrics, simulator=simulator)
 
 
 def write_html(built: BuiltDiagram, path: str | Path) -> Path:
