@@ -1,8 +1,11 @@
 """The station's exported ports per ``drivers:`` choice, and one-line errors."""
 
+import copy
 import dataclasses
 
+import numpy as np
 import pytest
+from pydrake.systems.analysis import Simulator
 
 from assistive_drake.drivers import ArmDriver, ControlKernelParams, HandDriver, HandHoldParams
 from assistive_drake.drivers.arm import JointHoldParams
@@ -114,10 +117,6 @@ def test_the_kernel_reads_the_torque_of_the_step_that_just_ended(scene, sampled)
     """``arm.motor_torque`` (the observer's τ) at t_k is what the plant applied over
     [t_(k−1), t_k]: its sampled net actuation at t_k, or, with ports computed when read, the
     net actuation read at t_(k−1) (a one-step hold)."""
-    import copy
-
-    import numpy as np
-    from pydrake.systems.analysis import Simulator
     config = copy.copy(scene.plant_config)
     config.use_sampled_output_ports = sampled
     station = make_station(_with_drivers(
