@@ -153,3 +153,41 @@ def test_bad_duration(scene):
 def test_write_metrics(tmp_path):
     path = write_metrics({"b": 1, "a": 2.5}, tmp_path / "x" / "metrics.json")
     assert path.read_text().startswith('{\n  "a": 2.5')
+
+
+def _raising_done(error):
+    def done(context):
+        if context.get_time() >= 0.05:
+            raise error
+        return False
+    return done
+
+
+def _chain(interrupt):
+    error = SystemError("CPUDispatcher(impedance_step) returned a result with an exception set")
+    error.__cause__ = interrupt
+    return error
+
+
+@pytest.mark.parametrize("error", [KeyboardInterrupt(), _chain(KeyboardInterrupt())],
+                         ids=["plain", "wrapped-by-numba"])
+def test_ctrl_c_in_a_live_run_ends_it_with_metrics(scene, error):
+    """Ctrl-C may land inside a compiled function, which re-raises it as a SystemError
+    whose cause is the KeyboardInterrupt: a live run still ends with its metrics."""
+    built = dataclasses.replace(build_diagram(scene), done=_raising_done(error))
+    result = simulate(built, 1.0, progress=False, record=False, live=True,
+                      target_realtime_rate=0.0)
+    assert result.metrics["interrupted"] is True
+    assert 0.05 <= result.metrics["sim_time_s"] < 1.0
+
+
+@pytest.mark.parametrize("live,error,raised", [
+    (False, KeyboardInterrupt(), KeyboardInterrupt),
+    (False, _chain(KeyboardInterrupt()), SystemError),
+    (True, SystemError("a real failure"), SystemError),
+    (True, RuntimeError("plant diverged"), RuntimeError),
+])
+def test_other_failures_and_ctrl_c_outside_live_runs_propagate(scene, live, error, raised):
+    built = dataclasses.replace(build_diagram(scene), done=_raising_done(error))
+    with pytest.raises(raised):
+        simulate(built, 1.0, progress=False, record=False, live=live, target_realtime_rate=0.0)

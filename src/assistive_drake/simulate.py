@@ -80,8 +80,8 @@ def simulate(built: BuiltDiagram, duration: float | None = None, *,
                         bar.set_postfix_str(text, refresh=False)
                 if built.done is not None and built.done(context):
                     break
-        except KeyboardInterrupt:
-            if not live:
+        except BaseException as error:  # re-raised unless it is Ctrl-C in a live run
+            if not (live and _is_interrupt(error)):
                 raise
             interrupted = True
     wall = time.perf_counter() - start
@@ -103,6 +103,19 @@ def simulate(built: BuiltDiagram, duration: float | None = None, *,
         metrics.update(built.metrics(initial, context))
     _log.info("simulated %.3f s in %.3f s wall", metrics["sim_time_s"], wall)
     return RunResult(metrics=metrics, simulator=simulator)
+
+
+def _is_interrupt(error: BaseException) -> bool:
+    """Whether ``error`` is Ctrl-C wrapped by the code it interrupted (e.g. numba's
+    ``SystemError: ... returned a result with an exception set`` when the signal lands
+    while a compiled function boxes its result)."""
+    seen = set()
+    while error is not None and id(error) not in seen:
+        if isinstance(error, KeyboardInterrupt):
+            return True
+        seen.add(id(error))
+        error = error.__cause__ or error.__context__
+    return False
 
 
 def write_html(built: BuiltDiagram, path: str | Path) -> Path:
