@@ -168,3 +168,24 @@ def test_robot_plant_with_welded_hand(station):
         assert welded.HasFrameNamed(name)
     np.testing.assert_array_equal(robot_state_permutation(station, hand_joints=False),
                                   np.eye(14))
+
+
+def test_the_welded_hand_is_the_open_hand_whatever_the_scene_s_default(drinking):
+    """The drinking station's hand (cascade driver) rests with its fingers sagged under
+    gravity; the controllers' rigid hand is still the open hand (q = 0), so it does not
+    depend on which driver was built first."""
+    station = add_station(DiagramBuilder(), drinking)
+    scene = station.plant
+    rest = scene.GetPositions(scene.CreateDefaultContext(), station.hand)
+    assert np.abs(rest).max() > 0.01
+    welded, full = make_robot_plant(station, hand_joints=False), make_robot_plant(station)
+    wc, fc = welded.CreateDefaultContext(), full.CreateDefaultContext()
+    q_arm = np.array([0.3, 0.5, -0.2, -1.2, 0.4, 0.9, 0.1])
+    welded.SetPositions(wc, q_arm)
+    tau_g = {}
+    for name, q_hand in (("open", np.zeros(15)), ("rest", rest)):
+        full.SetPositions(fc, np.r_[q_arm, q_hand])
+        tau_g[name] = full.CalcGravityGeneralizedForces(fc)[:7]
+    np.testing.assert_allclose(welded.CalcGravityGeneralizedForces(wc), tau_g["open"],
+                               atol=1e-10)
+    assert np.abs(tau_g["rest"] - tau_g["open"]).max() > 1e-4

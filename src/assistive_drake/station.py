@@ -285,9 +285,10 @@ def make_robot_plant(station: Station, *, hand_joints: bool = True, payload_fram
 
     The controller's own model: same files, same mounting pose (so gravity points the same
     way), arm first then hand, so its state is ``[q_arm, q_hand, v_arm, v_hand]``. With
-    ``hand_joints=False`` the hand at the scene's default (open) posture is one rigid body on
-    the flange (its links' composite inertia, its frames) and the plant has the arm's joints
-    only.
+    ``hand_joints=False`` the hand open (its joints at 0, within their limits: the hand
+    driver's first target; not the scene's default posture, where a hand driver may let the
+    fingers rest sagged under gravity) is one rigid body on the flange (its links' composite
+    inertia, its frames) and the plant has the arm's joints only.
     With ``payload_frame`` (e.g. ``"tcp"``) a massless body ``payload`` is welded at that frame:
     a controller sets its mass in its own context to the load it carries (a grasped bottle).
     With ``planar_base`` the arm is mounted on a massless body ``moving_base`` (its own model
@@ -297,6 +298,8 @@ def make_robot_plant(station: Station, *, hand_joints: bool = True, payload_fram
     """
     scene = station.plant
     context = scene.CreateDefaultContext()
+    if station.hand is not None:
+        scene.SetPositions(context, station.hand, _open_posture(scene, station.hand))
     robot = MultibodyPlant(time_step=time_step)
     robot.set_name(f"{scene.GetModelInstanceName(station.arm)}_controller_plant")
     parser = make_parser(robot)
@@ -338,9 +341,22 @@ def make_robot_plant(station: Station, *, hand_joints: bool = True, payload_fram
     return robot
 
 
+def _open_posture(plant: MultibodyPlant, instance) -> np.ndarray:
+    """Every position of ``instance`` at 0, within its joint's limits."""
+    return np.clip(np.zeros(plant.num_positions(instance)),
+                   plant.GetPositionLowerLimits()[_positions(plant, instance)],
+                   plant.GetPositionUpperLimits()[_positions(plant, instance)])
+
+
+def _positions(plant: MultibodyPlant, instance) -> np.ndarray:
+    """The indices of ``instance``'s positions in the plant's position vector."""
+    return plant.GetPositionsFromArray(instance, np.arange(plant.num_positions(), dtype=float)
+                                       ).astype(int)
+
+
 def _add_rigid_hand(robot: MultibodyPlant, scene: MultibodyPlant, scene_context, instance,
                     root) -> ModelInstanceIndex:
-    """The hand at the scene's default (open) posture as ONE rigid body named after its root
+    """The hand open (``scene_context``'s posture) as ONE rigid body named after its root
     body, with the composite spatial inertia of all its links and every frame of the hand
     (``tcp``, ``palm``, ...) as a fixed frame on it. Same mass properties and frames as the
     welded links, one body instead of twenty: the kernel's M, g, C cost scales with bodies."""

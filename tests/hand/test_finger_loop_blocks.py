@@ -17,6 +17,7 @@ from assistive_drake.hand import (FINGERS, FingerPdCascade, FingerPdCascadeParam
                                   HandKinematics)
 from assistive_drake.hand.finger_loop_blocks import (cascade_state_space, drive_state_space,
                                                      sensor_state_space)
+from assistive_drake.hand.finger_loop_rest import FingerLoopRest
 from assistive_drake.station import make_parser
 
 from test_hand_rig import hand_rig, read, settle
@@ -35,7 +36,7 @@ def _signal(rng, size, scale, duration=DURATION):
     return PiecewisePolynomial.FirstOrderHold(times, scale * rng.standard_normal((size, len(times))))
 
 
-def _loop_run(kin, params: HandCascadeParams, seed=5):
+def _loop_run(kin, params: HandCascadeParams, seed=5, rest=None):
     """Drives one loop open loop with the same random hand state, q_fd and contact torques
     (large enough to hit the drives' effort limits); logs every 1 ms."""
     n = kin.num_joints
@@ -45,7 +46,7 @@ def _loop_run(kin, params: HandCascadeParams, seed=5):
     contact = builder.AddSystem(TrajectorySource(_signal(rng, n, 0.3)))
     q_fd = builder.AddSystem(TrajectorySource(_signal(rng, n, 1.5)))
     loop = add_finger_loop(builder, params, kin.joint_names, kin.effort, seed,
-                           state.get_output_port(), contact.get_output_port())
+                           state.get_output_port(), contact.get_output_port(), rest)
     builder.Connect(q_fd.get_output_port(), loop.desired_position)
     kp = params.cascade.per_joint(kin.joint_names)[0]
     plan = HandDriver(kin, kp).plan(2.0)
@@ -81,6 +82,21 @@ def test_linear_loop_equals_the_python_systems(kin, noise_std):
         np.testing.assert_allclose(linear[name], python[name], rtol=0, atol=1e-9,
                                    err_msg=name)
     assert np.abs(python["measured_torque"]).max() > 0.1
+
+
+def test_both_loops_start_from_the_same_rest(kin):
+    """Started at rest (the drive's τ, the cascade's τ_fd given), both loops compute the
+    same numbers, and their first command is the rest torque."""
+    n = kin.num_joints
+    tau_fd = 0.01 * np.random.default_rng(3).standard_normal(n)
+    rest = FingerLoopRest(q=np.zeros(n), tau_fd=tau_fd, tau=1.25 * tau_fd)
+    params = HandCascadeParams()
+    python = _loop_run(kin, dataclasses.replace(params, loop="python"), rest=rest)
+    linear = _loop_run(kin, dataclasses.replace(params, loop="linear"), rest=rest)
+    for name in python:
+        np.testing.assert_allclose(linear[name], python[name], rtol=0, atol=1e-9,
+                                   err_msg=name)
+    np.testing.assert_array_equal(python["actuation"][:, 0], rest.tau)
 
 
 def test_state_space_by_hand():

@@ -41,9 +41,18 @@ def test_fetch_completes(run):
     assert m["trigger_time_s"] < 1.0
     # The true errors add perception's (and the base's PD lag) to the servos' stopping
     # thresholds: Algorithm 2's 5 mm / 0.01 rad on the estimated goal; the hand settles on
-    # the estimated grasp (Algorithm 3: 1 cm / 0.02 rad) before it closes.
+    # the estimated grasp (Algorithm 3: |e| < 1 cm per axis, 0.02 rad) before it closes, and
+    # its true error adds the VVS's, ≤ 5 mm on a rendered fiducial
+    # (tests/perception/test_virtual_visual_servo_pose.py). Measured: estimated 5.7 mm,
+    # true 11.3 mm along the approach (9.1 mm when the hand started unpowered, the base
+    # then stopping 2 mm elsewhere in the camera's view).
     assert m["base_final_error_m"] < 0.01 and m["base_final_error_rad"] < 0.015
-    assert m["arm_final_error_m"] < 0.01 and m["arm_final_error_rad"] < 0.02
+    seq = built.part("fetch_sequencer")
+    context = result.simulator.get_context()
+    arm_done = seq.times(seq.GetMyContextFromRoot(context))["arm_done"]
+    estimated = built.logs.read(context).at(arm_done)["arm_error"]
+    assert np.abs(estimated[:3]).max() < 0.01 and np.abs(estimated[3:]).max() < 0.02
+    assert m["arm_final_error_m"] < 0.01 + 0.005 and m["arm_final_error_rad"] < 0.02
     assert 0 < m["task_time_s"] < 13.0
     # The kernel runs with the detector's default thresholds: its model includes the base's
     # motion, so driving, turning and braking read as no contact (without base_motion_torque
@@ -53,7 +62,6 @@ def test_fetch_completes(run):
     assert m["peak_external_torque_ratio"] < 0.9
     causes = [t.split("(")[1].split(":")[0] for t in m["transitions"]]
     assert causes == ["user", "sensor", "sensor", "sensor", "sensor"]
-    seq = built.part("fetch_sequencer")
     modes = [t.mode for t in seq.transitions(seq.GetMyContextFromRoot(
         result.simulator.get_context()))]
     assert modes == ["base_servo", "arm_pregrasp", "arm_approach", "grasp", "done"]

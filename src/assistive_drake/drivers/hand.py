@@ -31,6 +31,7 @@ from ..hand import (FingerJointDrive, FingerJointDriveParams, FingerPdCascade,
 from ..hand import HandDriver as GraspPlanner  # the system; HandDriver here is the config
 from ..hand.finger_loop_blocks import (cascade_state_space, drive_state_space,
                                        sensor_state_space, torque_filter_state_space)
+from ..hand.finger_loop_rest import FingerLoopRest, finger_loop_rest
 from ..hand.finger_torque_noise import FingerTorqueNoise
 from ..hand.friction_cone_grasp_check import filter_factor
 from ..validation import ScenarioError, check_choice, check_number
@@ -38,7 +39,7 @@ from .arm import check_explicit_gains
 from .common import DriverPorts, one_kind
 
 __all__ = ["FingerLoop", "HandCascadeParams", "HandDriver", "HandHoldParams", "LOOPS",
-           "add_finger_loop", "add_hand_driver"]
+           "add_finger_loop", "add_hand_driver", "set_hand_at_rest"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -142,10 +143,12 @@ def _add_cascade(builder, station, params: HandCascadeParams) -> DriverPorts:
     _check_hand_actuation(station)
     kp, _ = params.cascade.per_joint(kinematics.joint_names)
     driver = builder.AddNamedSystem("hand_driver", GraspPlanner(kinematics, kp, params.driver))
+    rest = set_hand_at_rest(station, HandDriver(cascade=params))
     hand_state = plant.get_state_output_port(station.hand)
     loop = add_finger_loop(builder, params, kinematics.joint_names, kinematics.effort,
                            scenario.simulation.seed, hand_state,
-                           plant.get_generalized_contact_forces_output_port(station.hand))
+                           plant.get_generalized_contact_forces_output_port(station.hand),
+                           rest)
     builder.Connect(loop.actuation, plant.get_actuation_input_port(station.hand))
     check = builder.AddNamedSystem("grasp_check", FrictionConeGraspCheck(
         kinematics, params.check, filtered_input=params.loop == "linear"))
@@ -166,6 +169,32 @@ def _add_cascade(builder, station, params: HandCascadeParams) -> DriverPorts:
                  **loop.systems})
 
 
+def set_hand_at_rest(station, config: HandDriver) -> FingerLoopRest | None:
+    """The hand powered before the run (``cascade`` drivers): the finger loop at rest around
+    the driver's first target (open, q_fd = 0) with the arm at its default posture. Makes
+    that rest the plant's default hand posture (the controllers' rigid hand stays the open
+    hand: :func:`~assistive_drake.station.make_robot_plant`). Returns the rest (None for
+    other drivers); calling it again returns the same. See
+    :mod:`~assistive_drake.hand.finger_loop_rest`."""
+    if config.cascade is None:
+        return None
+    _check_hand_actuation(station)
+    plant, hand = station.plant, station.hand
+    joints = [plant.get_joint(j) for j in plant.GetJointIndices(hand)
+              if plant.get_joint(j).num_velocities() == 1]
+    actuators = [plant.get_joint_actuator(a) for a in plant.GetJointActuatorIndices(hand)]
+    where = f"{station.scenario.source}: drivers.hand.cascade"
+    try:
+        kp, _ = config.cascade.cascade.per_joint([j.name() for j in joints])
+        rest = finger_loop_rest(plant, plant.CreateDefaultContext(), hand, kp,
+                                config.cascade.cascade.k_t, np.zeros(len(joints)),
+                                [a.effort_limit() for a in actuators])
+    except ValueError as e:
+        raise ScenarioError(f"{where}: {e}") from None
+    plant.SetDefaultPositions(hand, rest.q)
+    return rest
+
+
 @dataclasses.dataclass
 class FingerLoop:
     """The 1 kHz finger loop's ports (:func:`add_finger_loop`)."""
@@ -182,24 +211,26 @@ class FingerLoop:
 
 
 def add_finger_loop(builder: DiagramBuilder, params: HandCascadeParams, joint_names, effort,
-                    seed: int, hand_state: OutputPort,
-                    contact_forces: OutputPort) -> FingerLoop:
+                    seed: int, hand_state: OutputPort, contact_forces: OutputPort,
+                    rest: FingerLoopRest | None = None) -> FingerLoop:
     """Adds the finger loop (cascade D8–D9, drive lag, torque sensor) of ``params.loop``
     reading the hand's ``[q; v]`` and generalized contact forces; ``effort`` the drives'
-    limits, ``seed`` the sensor noise's."""
+    limits, ``seed`` the sensor noise's. ``rest``: the loop starts at rest there (its
+    torques; default: all states zero, the hand unpowered)."""
     add = _add_linear_loop if params.loop == "linear" else _add_python_loop
     return add(builder, params, joint_names, np.asarray(effort, dtype=float), int(seed),
-               hand_state, contact_forces)
+               hand_state, contact_forces, rest)
 
 
 def _add_python_loop(builder, params, joint_names, effort, seed, hand_state,
-                     contact) -> FingerLoop:
+                     contact, rest) -> FingerLoop:
     """FingerPdCascade, FingerJointDrive, FingerTorqueSensor (Python systems)."""
     c = params.cascade
     kp, kd = c.per_joint(joint_names)
-    cascade = builder.AddNamedSystem(
-        "finger_pd_cascade", FingerPdCascade(kp, kd, c.k_t, c.k_j, c.period))
-    drive = builder.AddNamedSystem("finger_joint_drive", FingerJointDrive(effort, params.drive))
+    cascade = builder.AddNamedSystem("finger_pd_cascade", FingerPdCascade(
+        kp, kd, c.k_t, c.k_j, c.period, None if rest is None else rest.tau_fd))
+    drive = builder.AddNamedSystem("finger_joint_drive", FingerJointDrive(
+        effort, params.drive, None if rest is None else rest.tau))
     sensor = builder.AddNamedSystem("finger_torque_sensor",
                                     FingerTorqueSensor(len(kp), params.sensor, seed))
     builder.Connect(contact, sensor.get_input_port_generalized_contact_forces())
@@ -216,7 +247,7 @@ def _add_python_loop(builder, params, joint_names, effort, seed, hand_state,
 
 
 def _add_linear_loop(builder, params, joint_names, effort, seed, hand_state,
-                     contact) -> FingerLoop:
+                     contact, rest) -> FingerLoop:
     """The same loop from Drake's C++ blocks (:mod:`~assistive_drake.hand.finger_loop_blocks`):
 
     [q; v], q_fd, τ_f ─▶ finger_pd_cascade_inputs (Multiplexer) ─▶ finger_pd_cascade
@@ -238,6 +269,9 @@ def _add_linear_loop(builder, params, joint_names, effort, seed, hand_state,
         *sensor_state_space(n, sigma), time_period=h))
     torque_filter = builder.AddNamedSystem("finger_torque_filter", LinearSystem(
         *torque_filter_state_space(n, filter_factor(params.check)), time_period=h))
+    if rest is not None:  # [τ_fm; τ_f(k−1)] and the drive's τ (sensor, filter: τ_f = 0)
+        cascade.configure_default_state(np.r_[rest.tau, np.zeros(n)])
+        drive.configure_default_state(rest.tau)
     systems = {"finger_pd_cascade_inputs": mux, "finger_pd_cascade": cascade,
                "finger_drive_limit": limit, "finger_joint_drive": drive,
                "finger_torque_sensor": sensor, "finger_torque_filter": torque_filter}

@@ -56,10 +56,12 @@ def FingerJointDrive_(T):
         Args:
             effort_limits: τ_max per joint (N·m, > 0), e.g. the hand model's actuator limits.
             params: :class:`FingerJointDriveParams`.
+            initial_torque: the torque the drive applies at the start (default 0; the loop
+                at rest: :func:`~assistive_drake.hand.finger_loop_rest.finger_loop_rest`).
         """
 
         def _construct(self, effort_limits, params: FingerJointDriveParams = None,
-                       converter=None):
+                       initial_torque=None, converter=None):
             LeafSystem_[T].__init__(self, converter)
             params = FingerJointDriveParams() if params is None else params
             limits = np.asarray(effort_limits, dtype=float).reshape(-1)
@@ -69,18 +71,24 @@ def FingerJointDrive_(T):
                 raise ValueError("FingerJointDrive: time_constant must be >= 0 s")
             if not (np.isfinite(params.period) and params.period > 0):
                 raise ValueError("FingerJointDrive: period must be > 0 s")
-            self._limits, self._params = limits, params
             n = limits.size
+            initial = np.zeros(n) if initial_torque is None else \
+                np.asarray(initial_torque, dtype=float).reshape(-1)
+            if initial.shape != (n,) or not np.all(np.abs(initial) <= limits):
+                raise ValueError(f"FingerJointDrive: initial_torque must be {n} numbers "
+                                 f"within the effort limits")
+            self._limits, self._params, self._initial = limits, params, initial
             tc = params.time_constant
             self._alpha = 1.0 if tc == 0 else 1.0 - np.exp(-params.period / tc)
             self._command = self.DeclareVectorInputPort(name="commanded_torque", size=n)
-            state = self.DeclareDiscreteState(num_state_variables=n)
+            state = self.DeclareDiscreteState(initial)
             self.DeclarePeriodicDiscreteUpdateEvent(
                 period_sec=params.period, offset_sec=0.0, update=self._update)
             self._actuation = self.DeclareStateOutputPort(name="actuation", state_index=state)
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other._limits, other._params, converter=converter)
+            Impl._construct(self, other._limits, other._params, other._initial,
+                            converter=converter)
 
         def get_input_port_commanded_torque(self):
             return self._command

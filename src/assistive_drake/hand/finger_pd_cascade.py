@@ -118,10 +118,13 @@ def FingerPdCascade_(T):
             k_t: K_T (>= 0).
             k_j: K_J (s, >= 0).
             period: h (s).
+            rest_torque: τ_fd of the state the loop starts in (default 0): the loop at rest
+                in free space, [τ_fm, τ_f[k−1], τ_fd] = [(1 + K_T) τ_fd, 0, τ_fd]
+                (:func:`~assistive_drake.hand.finger_loop_rest.finger_loop_rest`).
         """
 
         def _construct(self, kp, kd, k_t: float = 1.0, k_j: float = 0.0,
-                       period: float = 0.001, converter=None):
+                       period: float = 0.001, rest_torque=None, converter=None):
             LeafSystem_[T].__init__(self, converter)
             kp, kd = (np.asarray(x, dtype=float).reshape(-1) for x in (kp, kd))
             n = kp.size
@@ -134,13 +137,18 @@ def FingerPdCascade_(T):
                     raise ValueError(f"FingerPdCascade: {name} must be finite and >= 0")
             if not (np.isfinite(period) and period > 0):
                 raise ValueError(f"FingerPdCascade: period must be > 0 s, got {period}")
-            self._kp, self._kd = kp, kd
+            rest = np.zeros(n) if rest_torque is None else \
+                np.asarray(rest_torque, dtype=float).reshape(-1)
+            if rest.shape != (n,) or not np.all(np.isfinite(rest)):
+                raise ValueError(f"FingerPdCascade: rest_torque must be {n} finite numbers")
+            self._kp, self._kd, self._rest = kp, kd, rest
             self._k_t, self._k_j, self._h = float(k_t), float(k_j), float(period)
             self._state = self.DeclareVectorInputPort(name="estimated_state", size=2 * n)
             self._q_desired = self.DeclareVectorInputPort(name="desired_position", size=n)
             self._tau_measured = self.DeclareVectorInputPort(name="measured_torque", size=n)
             # One state group (Linearize needs that): [τ_fm, τ_f(k−1), τ_fd].
-            self._group = self.DeclareDiscreteState(num_state_variables=3 * n)
+            self._group = self.DeclareDiscreteState(
+                np.concatenate([(1.0 + self._k_t) * rest, np.zeros(n), rest]))
             self.DeclarePeriodicDiscreteUpdateEvent(
                 period_sec=self._h, offset_sec=0.0, update=self._update)
             self._command = self.DeclareVectorOutputPort(
@@ -152,7 +160,7 @@ def FingerPdCascade_(T):
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._kp, other._kd, other._k_t, other._k_j, other._h,
-                            converter=converter)
+                            other._rest, converter=converter)
 
         def get_input_port_estimated_state(self):
             return self._state
