@@ -16,6 +16,11 @@ plant_config:
   # Point contact: the main job's and studies' default (DESIGN §6: with the bottle held,
   # hydroelastic costs ~12x); hydroelastic_with_fallback is the validation option.
   contact_model: point
+  # Outputs computed when read, not stored each step: the plant's step is a discrete update
+  # (not an unrestricted one that invalidates every cache), and reaction forces and contact
+  # results nobody reads are not computed (~14 % of a trial). The arm driver then holds the
+  # net actuation one step for the observer (drivers/arm.py, _applied_actuation).
+  use_sampled_output_ports: false
 drivers:
   arm:
     model_instance: arm7
