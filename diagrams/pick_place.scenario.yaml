@@ -1,13 +1,14 @@
 # Pick and place (DLR's 3-D reach-and-grasp tasks, UCF-MANUS's pick-up): the simulated
 # participant steers the hand to the glass and triggers the grasp; the planner lifts it; the
 # participant carries it above the goal target and triggers the release, which lowers it
-# until the table is felt, opens and retracts. The drinking task's scene and station.
+# until the table is felt, opens and retracts. The drinking task's scene with the glass
+# (pick_place.dmd.yaml) and station.
 #   assistive-drake run pick_place [--assistance off] [--hmi ideal]
 description: pick and place the glass (simulated BCI participant, assistive planner)
 diagram: pick_place
 directives:
 - add_directives:
-    file: package://assistive_drake/drinking.dmd.yaml
+    file: package://assistive_drake/pick_place.dmd.yaml
 plant_config:
   time_step: 0.001
   discrete_contact_approximation: sap

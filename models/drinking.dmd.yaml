@@ -1,5 +1,6 @@
 # The drinking scene: the table, the arm and hand at its side (drinking_table.dmd.yaml), the
-# user seated across, rigid (seated_user.sdf), a bottle and a glass on the table.
+# user seated across, rigid (seated_user.sdf), the bottle on the table (pick_place.dmd.yaml
+# adds a glass).
 directives:
 - add_directives:
     file: package://assistive_drake/drinking_table.dmd.yaml
@@ -10,4 +11,4 @@ directives:
     parent: user_seat
     child: seated_user::user_body
 - add_directives:
-    file: package://assistive_drake/drinking_objects.dmd.yaml
+    file: package://assistive_drake/drinking_bottle.dmd.yaml

@@ -10,4 +10,4 @@ directives:
     parent: user_seat
     child: seated_user::user_body
 - add_directives:
-    file: package://assistive_drake/drinking_objects.dmd.yaml
+    file: package://assistive_drake/drinking_bottle.dmd.yaml

@@ -10,7 +10,8 @@ from pydrake.systems.framework import DiagramBuilder
 from assistive_drake.resources import models_dir
 from assistive_drake.station import make_parser
 
-SCENES = ["drinking", "drinking_face", "face_tracking", "fetch", "grasp", "scene", "workcell"]
+SCENES = ["drinking", "drinking_face", "face_tracking", "fetch", "grasp", "pick_place", "scene",
+          "workcell"]
 
 
 def candidate_instances(scene):
@@ -35,3 +36,15 @@ def test_the_robot_does_not_collide_with_itself(scene):
     assert others, "the robot collides with nothing"
     for instance in (arm, hand):
         assert any(instance in pair and len(pair) == 2 for pair in pairs)
+
+
+@pytest.mark.parametrize("scene,objects", [("drinking", {"bottle"}), ("drinking_face", {"bottle"}),
+                                           ("pick_place", {"bottle", "glass"})])
+def test_the_task_scenes_hold_their_objects(scene, objects):
+    """The drinking tasks' scenes hold the bottle only (a glass nothing of theirs touches cost
+    ~9 % of a trial); pick_place's adds the glass it moves."""
+    _, plant = candidate_instances(scene)
+    free = {plant.GetModelInstanceName(joint.model_instance())
+            for joint in map(plant.get_joint, plant.GetJointIndices())
+            if joint.num_positions() == 7}  # a free body's quaternion floating joint
+    assert free == objects

@@ -1,7 +1,7 @@
 """The drinking diagram: the DLR/BrainGate2 drinking task (Vogel et al. 2015, §6.3, Fig. 13).
 
 Scene ``models/drinking.dmd.yaml``: arm7 with hand5 on the table edge, the half-full bottle
-and a glass on the table, the user seated across. The simulated participant (96 channels,
+on the table, the user seated across. The simulated participant (96 channels,
 Kalman-decoded 2-D velocity and LDA trigger from a shipped decoder file) steers the hand
 parallel to the table; the assistive planner runs the skills a trigger asks for (grasp, lift,
 drink, release, open, retract). Sub-goals: align with the bottle, trigger the grasp, bring it

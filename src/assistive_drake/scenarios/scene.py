@@ -1,6 +1,6 @@
 """The scene diagram: the drinking scene held still (a physics check and the physics floor).
 
-Scene: ``models/drinking.dmd.yaml`` — arm7 with hand5 on the table edge, a bottle and a glass
+Scene: ``models/scene.dmd.yaml`` — arm7 with hand5 on the table edge, a bottle and a glass
 on the table, the user seated across. The arm is held by
 gravity compensation plus joint damping and the hand is kept open: nothing moves but the physics.
 """
