@@ -140,10 +140,9 @@ def _add_cascade(builder, station, params: HandCascadeParams) -> DriverPorts:
     if [n.removesuffix("_q") for n in names] != kinematics.joint_names:
         raise ScenarioError(f"{scenario.source}: drivers.hand: the hand's joints in the scene "
                             f"are not in the model's order")
-    _check_hand_actuation(station)
     kp, _ = params.cascade.per_joint(kinematics.joint_names)
     driver = builder.AddNamedSystem("hand_driver", GraspPlanner(kinematics, kp, params.driver))
-    rest = set_hand_at_rest(station, HandDriver(cascade=params))
+    rest = set_hand_at_rest(station, params)
     hand_state = plant.get_state_output_port(station.hand)
     loop = add_finger_loop(builder, params, kinematics.joint_names, kinematics.effort,
                            scenario.simulation.seed, hand_state,
@@ -169,15 +168,12 @@ def _add_cascade(builder, station, params: HandCascadeParams) -> DriverPorts:
                  **loop.systems})
 
 
-def set_hand_at_rest(station, config: HandDriver) -> FingerLoopRest | None:
-    """The hand powered before the run (``cascade`` drivers): the finger loop at rest around
-    the driver's first target (open, q_fd = 0) with the arm at its default posture. Makes
-    that rest the plant's default hand posture (the controllers' rigid hand stays the open
-    hand: :func:`~assistive_drake.station.make_robot_plant`). Returns the rest (None for
-    other drivers); calling it again returns the same. See
-    :mod:`~assistive_drake.hand.finger_loop_rest`."""
-    if config.cascade is None:
-        return None
+def set_hand_at_rest(station, params: HandCascadeParams) -> FingerLoopRest:
+    """The hand powered before the run: the finger loop of ``params`` at rest around the
+    driver's first target (open, q_fd = 0) with the arm at its default posture. Makes that
+    rest the plant's default hand posture (the controllers' rigid hand stays the open hand:
+    :func:`~assistive_drake.station.make_robot_plant`) and returns it; calling it again
+    returns the same. See :mod:`~assistive_drake.hand.finger_loop_rest`."""
     _check_hand_actuation(station)
     plant, hand = station.plant, station.hand
     joints = [plant.get_joint(j) for j in plant.GetJointIndices(hand)
@@ -185,9 +181,9 @@ def set_hand_at_rest(station, config: HandDriver) -> FingerLoopRest | None:
     actuators = [plant.get_joint_actuator(a) for a in plant.GetJointActuatorIndices(hand)]
     where = f"{station.scenario.source}: drivers.hand.cascade"
     try:
-        kp, _ = config.cascade.cascade.per_joint([j.name() for j in joints])
+        kp, _ = params.cascade.per_joint([j.name() for j in joints])
         rest = finger_loop_rest(plant, plant.CreateDefaultContext(), hand, kp,
-                                config.cascade.cascade.k_t, np.zeros(len(joints)),
+                                params.cascade.k_t, np.zeros(len(joints)),
                                 [a.effort_limit() for a in actuators])
     except ValueError as e:
         raise ScenarioError(f"{where}: {e}") from None
