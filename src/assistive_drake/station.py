@@ -344,14 +344,8 @@ def make_robot_plant(station: Station, *, hand_joints: bool = True, payload_fram
 def _open_posture(plant: MultibodyPlant, instance) -> np.ndarray:
     """Every position of ``instance`` at 0, within its joint's limits."""
     return np.clip(np.zeros(plant.num_positions(instance)),
-                   plant.GetPositionLowerLimits()[_positions(plant, instance)],
-                   plant.GetPositionUpperLimits()[_positions(plant, instance)])
-
-
-def _positions(plant: MultibodyPlant, instance) -> np.ndarray:
-    """The indices of ``instance``'s positions in the plant's position vector."""
-    return plant.GetPositionsFromArray(instance, np.arange(plant.num_positions(), dtype=float)
-                                       ).astype(int)
+                   plant.GetPositionsFromArray(instance, plant.GetPositionLowerLimits()),
+                   plant.GetPositionsFromArray(instance, plant.GetPositionUpperLimits()))
 
 
 def _add_rigid_hand(robot: MultibodyPlant, scene: MultibodyPlant, scene_context, instance,
