@@ -226,9 +226,18 @@ def _cmd_list(args) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of ``assistive-drake``; returns the exit code."""
+    """Entry point of ``assistive-drake``; returns the exit code. Run as the command (no
+    ``argv``), it first re-executes itself with mimalloc preloaded where that is installed
+    (:mod:`assistive_drake.allocator`)."""
+    from .allocator import AllocatorError, reexec_with_fast_allocator
     from .scenario import ScenarioError
 
+    if argv is None:
+        try:
+            reexec_with_fast_allocator()
+        except AllocatorError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
     parser = _parser()
     args, extra = parser.parse_known_args(argv)
     if extra and args.command != "run":

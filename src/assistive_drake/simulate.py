@@ -11,6 +11,7 @@ from pathlib import Path
 from pydrake.systems.analysis import Simulator
 from tqdm.auto import tqdm
 
+from .allocator import active_allocator
 from .build import BuiltDiagram
 
 __all__ = ["RunResult", "simulate", "write_html", "write_metrics"]
@@ -96,6 +97,7 @@ def simulate(built: BuiltDiagram, duration: float | None = None, *,
         "time_step_s": scenario.plant_config.time_step,
         "seed": scenario.simulation.seed,
         "build_time_s": built.build_time_s,
+        "allocator": active_allocator(),
     }
     if interrupted:
         metrics["interrupted"] = True
