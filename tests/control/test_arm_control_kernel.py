@@ -234,6 +234,31 @@ def test_outputs_and_updates_equal_the_modular_systems(plant, params, payload_co
     assert all(count > 0 for count in seen.values()), seen
 
 
+@pytest.mark.skipif(not kernel_jit.AVAILABLE, reason="the compiled path needs numba")
+def test_each_context_has_its_own_compiled_buffers(plant, params):
+    """The compiled path's cache values are buffers written in place: a cloned context gets
+    its own (Drake deep-copies them), so evaluating one never changes the other's."""
+    rig = OpenLoop(FusedKernel, plant, params, use_jit=True)
+    assert rig.kernel.kernel._fused
+    rng = np.random.default_rng(3)
+    (inputs_a, state), (inputs_b, _) = random_case(rng, plant, 1), random_case(rng, plant, 2)
+    rig.set(inputs_a, state)
+    before = rig.outputs()
+    clone = rig.context.Clone()
+    rig.diagram.GetInputPort("estimated_state").FixValue(clone, inputs_b["estimated_state"])
+    changed = {name: rig.diagram.GetOutputPort(name).Eval(clone).copy() for name, _ in OUTPUTS}
+    for name in ("actuation", "X_WT", "V_WT"):
+        assert np.abs(changed[name] - before[name]).max() > 1e-3, name
+    assert np.linalg.norm(before["X_WT"][:4]) == pytest.approx(1.0)
+    after = rig.outputs()
+    for name, _ in OUTPUTS:
+        np.testing.assert_array_equal(after[name], before[name], err_msg=name)
+    fresh = OpenLoop(FusedKernel, plant, params, use_jit=True)
+    fresh.set(dict(inputs_a, estimated_state=inputs_b["estimated_state"]), state)
+    for name, value in fresh.outputs().items():
+        np.testing.assert_array_equal(changed[name], value, err_msg=name)
+
+
 @pytest.mark.slow
 def test_closed_loop_equals_the_modular_kernel(params):
     """0.3 s on the 1 ms plant, commanded toward the table wall: the same trajectory."""

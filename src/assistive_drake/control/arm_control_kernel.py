@@ -19,7 +19,7 @@ from pydrake.systems.framework import (BasicVector_, LeafSystem_, NumericParamet
                                        ValueProducer)
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from . import kernel_jit
+from . import kernel_jit, kernel_step_jit
 from .cartesian_impedance_controller import (CartesianImpedanceParams, impedance_stiffness,
                                              impedance_torque, limit_torque)
 from .collision_detector import CONTACT, CollisionDetectorParams, detector_step
@@ -27,7 +27,7 @@ from .desired_pose_integrator import (STATE_SIZE as INTEGRATOR_STATE_SIZE, relea
                                       DesiredPoseIntegratorParams, desired_pose_initial_state,
                                       desired_pose_step)
 from .momentum_observer import MomentumObserverParams, observer_initial_state, observer_step
-from .robot_model import RobotModel, with_base_motion
+from .robot_model import RobotKinematics, RobotModel, with_base_motion
 from .tcp_kinematics import tcp_pose_and_velocity
 from .virtual_environment import (VirtualEnvironmentParams, wall_arrays, wall_forces,
                                   walls_from_params)
@@ -122,9 +122,11 @@ def ArmControlKernel_(T):
         outputs are state.
 
         The float instance runs the numba-compiled transcription of the same laws
-        (:mod:`.kernel_jit`: three compiled calls per step) when numba is installed, the
-        generic laws otherwise; both agree to 1e-10 (tested). The AutoDiffXd instance (for
-        ``Linearize``) always runs the generic laws.
+        (:mod:`.kernel_jit`) when numba is installed, the generic laws otherwise; both agree
+        to 1e-10 (tested). On the compiled path each cache entry is one compiled call that
+        writes into a buffer its cache value owns (:mod:`.kernel_step_jit`), and the update
+        is one more. The AutoDiffXd instance (for ``Linearize``) always runs the generic
+        laws.
 
         ``applied_actuation`` is the torque the joints received over the period that just
         ended: connect the plant's ``get_net_actuation_output_port(arm)``, not this system's
@@ -203,6 +205,24 @@ def ArmControlKernel_(T):
             self._jit_elbow = (np.zeros((3, n)), np.zeros(3)) if not self._elbow_on else None
             self._Bt = robot.Bt
             self._B = robot.Bt.T.copy()
+            # The compiled path on per-context buffers (kernel_step_jit), where the arm's
+            # model is compiled too.
+            self._fused = self._jit and robot.compiled_chain is not None
+            if self._fused:
+                self._layout, self._shapes = kernel_step_jit.kinematics_layout(n, m)
+                self._zeros_n = np.zeros(n)
+                self._kinematics_args = (self._elbow_on, self._layout,
+                                         *robot.compiled_chain.args, *self._jit_walls)
+                imp_ = params.impedance
+                self._impedance_args = (
+                    self._K, float(imp_.damping_ratio), self._elbow_on,
+                    self._p_elbow_nominal if self._elbow_on else np.zeros(3),
+                    float(imp_.elbow_stiffness), float(imp_.elbow_damping), self._Bt,
+                    robot.effort_limits)
+                self._update_args = (
+                    robot.joint_damping, self._jit_integrator, float(obs.gain),
+                    float(obs.period), self._threshold, float(det.collision_factor),
+                    float(det.release_ratio))
             self.integrator_slice = slice(0, INTEGRATOR_STATE_SIZE)
             self.observer_slice = slice(INTEGRATOR_STATE_SIZE, INTEGRATOR_STATE_SIZE + 2 * n + 1)
             self.detector_slice = slice(self.observer_slice.stop, self.observer_slice.stop + 4)
@@ -223,7 +243,7 @@ def ArmControlKernel_(T):
 
             self._kinematics = self.DeclareCacheEntry(
                 description="kinematics, dynamics and walls",
-                value_producer=ValueProducer(allocate=lambda: AbstractValue.Make(None),
+                value_producer=ValueProducer(allocate=self._allocate_kinematics,
                                              calc=self._calc_kinematics),
                 prerequisites_of_calc={
                     self.input_port_ticket(self._state.get_index()),
@@ -232,7 +252,7 @@ def ArmControlKernel_(T):
                     self.numeric_parameter_ticket(NumericParameterIndex(self._payload_index))})
             self._impedance = self.DeclareCacheEntry(
                 description="impedance torque",
-                value_producer=ValueProducer(allocate=lambda: AbstractValue.Make(None),
+                value_producer=ValueProducer(allocate=self._allocate_impedance,
                                              calc=self._calc_impedance),
                 prerequisites_of_calc={self._kinematics.ticket(),
                                        self.discrete_state_ticket(self._index)})
@@ -330,8 +350,36 @@ def ArmControlKernel_(T):
                 return self._payload.Eval(context)[0]
             return context.get_numeric_parameter(self._payload_index).GetAtIndex(0)
 
-        def _calc_kinematics(self, context, value):
+        def _kin(self, context):
             """(kinematics, X_WT, V_WT, f_V, τ_VE (generalized), active walls)."""
+            value = self._kinematics.Eval(context)
+            return value.value if self._fused else value
+
+        def _imp(self, context):
+            """(u, torque limited)."""
+            value = self._impedance.Eval(context)
+            return value.value if self._fused else value
+
+        def _allocate_kinematics(self):
+            if not self._fused:
+                return AbstractValue.Make(None)
+            return AbstractValue.Make(_KinematicsBuffer(self._layout, self._shapes,
+                                                        self._elbow_on))
+
+        def _allocate_impedance(self):
+            return AbstractValue.Make(_ImpedanceBuffer(self._n) if self._fused else None)
+
+        def _base_motion(self, context):
+            port = self._base_torque
+            return port.Eval(context) if port.HasValue(context) else self._zeros_n
+
+        def _calc_kinematics(self, context, value):
+            if self._fused:
+                kernel_step_jit.kinematics_and_walls(
+                    self._state.Eval(context), self._payload_mass(context),
+                    self._base_motion(context), *self._kinematics_args,
+                    value.get_mutable_value().flat)
+                return
             k = self._robot.kinematics(self._state.Eval(context), self._payload_mass(context),
                                        dynamics=True, mass_rate=True, elbow=self._elbow_on,
                                        inverse=not self._jit)
@@ -346,6 +394,12 @@ def ArmControlKernel_(T):
 
         def _calc_impedance(self, context, value):
             """(u, torque limited) from the current state's kinematics and x_d."""
+            if self._fused:
+                kernel_step_jit.impedance_into(
+                    self._kinematics.Eval(context).flat, self._layout,
+                    context.get_discrete_state_vector().value(), *self._impedance_args,
+                    value.get_mutable_value().flat)
+                return
             k, X_WT, _, _, tau_VE, _ = self._kinematics.Eval(context)
             p = self._params.impedance
             elbow = ((k.J_elbow, k.p_elbow, self._p_elbow_nominal, p.elbow_stiffness,
@@ -368,26 +422,26 @@ def ArmControlKernel_(T):
         # Outputs.
 
         def _calc_actuation(self, context, output):
-            output.SetFromVector(self._impedance.Eval(context)[0])
+            output.SetFromVector(self._imp(context)[0])
 
         def _calc_torque_limited(self, context, output):
-            output.SetAtIndex(0, 1.0 if self._impedance.Eval(context)[1] else 0.0)
+            output.SetAtIndex(0, 1.0 if self._imp(context)[1] else 0.0)
 
         def _calc_X_WT(self, context, output):
-            output.SetFromVector(self._kinematics.Eval(context)[1])
+            output.SetFromVector(self._kin(context)[1])
 
         def _calc_V_WT(self, context, output):
-            output.SetFromVector(self._kinematics.Eval(context)[2])
+            output.SetFromVector(self._kin(context)[2])
 
         def _calc_wall_wrench(self, context, output):
-            f = self._kinematics.Eval(context)[3]
+            f = self._kin(context)[3]
             output.SetFromVector(np.concatenate([f * 0.0, f]))
 
         def _calc_wall_torque(self, context, output):
-            output.SetFromVector(self._Bt @ self._kinematics.Eval(context)[4])
+            output.SetFromVector(self._Bt @ self._kin(context)[4])
 
         def _calc_active_walls(self, context, output):
-            output.SetFromVector(self._kinematics.Eval(context)[5])
+            output.SetFromVector(self._kin(context)[5])
 
         def _xd(self, context):
             return context.get_discrete_state_vector().CopyToVector()
@@ -412,7 +466,7 @@ def ArmControlKernel_(T):
 
         def _initialize(self, context, discrete_state):
             """x_d ← X_WT; the observer restarts (s = M q̇, r = 0, not started)."""
-            k, X_WT = self._kinematics.Eval(context)[:2]
+            k, X_WT = self._kin(context)[:2]
             xd = self._xd(context)
             discrete_state.get_mutable_vector(self._index).SetFromVector(np.concatenate([
                 desired_pose_initial_state(X_WT), observer_initial_state(k.M, k.v),
@@ -420,9 +474,16 @@ def ArmControlKernel_(T):
 
         def _update(self, context, discrete_state):
             p = self._params
-            k, X_WT, _, f_V, _, _ = self._kinematics.Eval(context)
             xd = self._xd(context)
             release_blocked(xd, self._release, context)
+            if self._fused:
+                discrete_state.get_mutable_vector(self._index).SetFromVector(
+                    kernel_step_jit.kernel_update_from(
+                        xd, self._kinematics.Eval(context).flat, self._layout,
+                        self._command.Eval(context), self._B @ self._applied.Eval(context),
+                        *self._update_args))
+                return
+            k, X_WT, _, f_V, _, _ = self._kinematics.Eval(context)
             if self._jit:
                 discrete_state.get_mutable_vector(self._index).SetFromVector(
                     kernel_jit.kernel_update(
@@ -446,6 +507,39 @@ def ArmControlKernel_(T):
                 np.concatenate([integrator, observer, detector]))
 
     return Impl
+
+
+class _KinematicsBuffer:
+    """The compiled path's kinematics cache value: one flat buffer, and ``value`` (what the
+    generic path's cache holds) made of views into it. A context's copy gets its own."""
+
+    def __init__(self, layout, shapes, elbow_on, flat=None):
+        self._args = (layout, shapes, elbow_on)
+        self.flat = np.zeros(int(layout[-1])) if flat is None else flat
+        f = {name: self.flat[layout[i]:layout[i + 1]].reshape(shape)
+             for i, (name, shape) in enumerate(shapes.items())}
+        k = RobotKinematics(f["q"], f["v"], f["R"], f["p"], f["J"], f["M"], None, f["g"],
+                            f["Cv"], f["Mdv"], f["J_e"] if elbow_on else None,
+                            f["p_e"] if elbow_on else None)
+        self.value = (k, f["X"], f["V"], f["f"], f["tau"], f["active"])
+
+    def __deepcopy__(self, memo):
+        return _KinematicsBuffer(*self._args, flat=self.flat.copy())
+
+
+class _ImpedanceBuffer:
+    """The compiled path's impedance cache value: [u; limited], ``value`` = (u, limited)."""
+
+    def __init__(self, n, flat=None):
+        self.flat = np.zeros(n + 1) if flat is None else flat
+        self._n = n
+
+    @property
+    def value(self):
+        return self.flat[:self._n], self.flat[self._n] > 0.5
+
+    def __deepcopy__(self, memo):
+        return _ImpedanceBuffer(self._n, self.flat.copy())
 
 
 ArmControlKernel = ArmControlKernel_[None]

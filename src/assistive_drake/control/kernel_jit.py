@@ -309,3 +309,4 @@ def kernel_update(xd, X, command, f_V, M, v, tau_m, joint_damping, Mdot_v, Cv, g
     out[d] = level
     out[d + 1:d + 4] = direction
     return out
+

@@ -228,6 +228,12 @@ class RobotModel:
                        if T == float else None)
         self._chain_payload = 0.0
 
+    @property
+    def compiled_chain(self):
+        """The compiled model of the float path (:class:`.robot_model_jit.ChainModel`), or
+        None (AutoDiffXd, numba missing, or a plant it does not apply to)."""
+        return self._chain
+
     def set_state(self, x) -> None:
         self.plant.SetPositionsAndVelocities(self.context, x)
 
