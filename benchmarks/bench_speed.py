@@ -8,11 +8,12 @@ interleaved, ``--repeats`` times each; the median is reported. Then one cProfile
 the µs per simulated millisecond of each of our modules (the rest is Drake: plant, events,
 bindings). One JSON line per figure.
 
-    python benchmarks/bench_speed.py [--scenarios reach grasp drinking drinking_hot_path]
+    python benchmarks/bench_speed.py [--scenarios reach grasp drinking]
                                      [--duration 3] [--repeats 3] [--no-profile]
 
-``drinking_hot_path`` (``drinking_hot_path.py``) is the drinking trial's 1 kHz path composed
-from parts — kernel, hand cascade, simulated BCI — until the planner lands.
+Run directly, it uses the allocator the interpreter started with (glibc's);
+``env $(assistive-drake allocator --preload) python benchmarks/bench_speed.py`` (or
+``assistive-drake bench``) runs it with mimalloc, as ``assistive-drake run`` does.
 """
 
 import argparse
@@ -43,10 +44,7 @@ def _actuated(station):
 
 
 def builder_of(name):
-    """``build()`` → a BuiltDiagram for a shipped scenario or the drinking hot path."""
-    if name == "drinking_hot_path":
-        from drinking_hot_path import build_drinking_hot_path
-        return build_drinking_hot_path
+    """``build()`` → a BuiltDiagram for a shipped scenario."""
     scenario = load_scenario(name)
     return lambda: build_diagram(scenario)
 
