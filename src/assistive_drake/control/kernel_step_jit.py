@@ -62,8 +62,13 @@ if AVAILABLE:
             out[layout[k]:layout[k + 1]] = a.ravel()
 
     @_jit
-    def _field(buffer, layout, k):
-        return buffer[layout[k]:layout[k + 1]]
+    def _fields(kin, layout, n):
+        """(X, v, J, M, g, τ_VE, J_e, p_e, f_V, Ṁq̇, Cq̇): views of the kinematics buffer."""
+        def field(k):
+            return kin[layout[k]:layout[k + 1]]
+        return (field(_X), field(_VEL), field(_J).reshape((6, n)), field(_M).reshape((n, n)),
+                field(_G), field(_TAU), field(_JE).reshape((3, n)), field(_PE), field(_F),
+                field(_MDV), field(_CV))
 
     @_jit
     def impedance_into(kin, layout, xd, K, damping_ratio, elbow_on, p_e_nominal, k_e, d_e,
@@ -71,12 +76,9 @@ if AVAILABLE:
         """:func:`impedance_step` on the kinematics buffer ``kin`` and the desired pose
         ``xd[:7]``: ``out[:n]`` ← u, ``out[n]`` ← 1 if limited else 0."""
         n = limits.shape[0]
-        u, limited = impedance_step(
-            _field(kin, layout, _X), xd[:7], _field(kin, layout, _VEL),
-            _field(kin, layout, _J).reshape((6, n)), _field(kin, layout, _M).reshape((n, n)),
-            _field(kin, layout, _G), _field(kin, layout, _TAU), K, damping_ratio, elbow_on,
-            _field(kin, layout, _JE).reshape((3, n)), _field(kin, layout, _PE), p_e_nominal,
-            k_e, d_e, Bt, limits)
+        X, v, J, M, g, tau_VE, J_e, p_e, _, _, _ = _fields(kin, layout, n)
+        u, limited = impedance_step(X, xd[:7], v, J, M, g, tau_VE, K, damping_ratio, elbow_on,
+                                    J_e, p_e, p_e_nominal, k_e, d_e, Bt, limits)
         out[:n] = u
         out[n] = 1.0 if limited else 0.0
 
@@ -84,10 +86,7 @@ if AVAILABLE:
     def kernel_update_from(xd, kin, layout, command, tau_m, joint_damping, integrator,
                            observer_gain, period, threshold, collision_factor, release_ratio):
         """:func:`kernel_update` on the kinematics buffer ``kin``."""
-        n = tau_m.shape[0]
-        return kernel_update(
-            xd, _field(kin, layout, _X), command, _field(kin, layout, _F),
-            _field(kin, layout, _M).reshape((n, n)), _field(kin, layout, _VEL), tau_m,
-            joint_damping, _field(kin, layout, _MDV), _field(kin, layout, _CV),
-            _field(kin, layout, _G), _field(kin, layout, _J).reshape((6, n)), integrator,
-            observer_gain, period, threshold, collision_factor, release_ratio)
+        X, v, J, M, g, _, _, _, f_V, Mdot_v, Cv = _fields(kin, layout, tau_m.shape[0])
+        return kernel_update(xd, X, command, f_V, M, v, tau_m, joint_damping, Mdot_v, Cv, g, J,
+                             integrator, observer_gain, period, threshold, collision_factor,
+                             release_ratio)
