@@ -10,8 +10,9 @@ each figure as a JSON line as it comes, and writes ``DIR/bench.json`` (all of th
 
 The ratios to quote are the ``RATIOS`` below: the full diagram against its physics floor
 (reach, grasp, drinking), the ISAC face tracker's frame rate over OpenCV's Haar detector's,
-the full Kalman decoder's step time over the steady-state one's, and the study's throughput
-with 2 workers over 1.
+the full Kalman decoder's step time over the steady-state one's, the study's throughput
+with 2 workers over 1, and the drinking plant's and diagram's time with mimalloc over glibc's
+allocator.
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ BENCHMARKS = {
     "study": ("bench_study.py", [], ["--trials", "1", "--duration", "2"]),
     "face_contact": ("bench_face_contact.py", [], ["--cases", "hand_into_face"]),
     "udp_latency": ("bench_udp_latency.py", [], ["--packets", "10"]),
+    "allocator": ("bench_allocator.py", [], ["--duration", "0.5", "--repeats", "1"]),
     "scenarios": (None, [], []),
 }
 
@@ -46,6 +48,8 @@ RATIOS = {
     "tracker_over_haar_fps_ratio": "face tracker fps / Haar fps",
     "kalman_step_ratio_full_vs_steady": "full Kalman / steady-state step",
     "study_throughput_2_vs_1_workers": "study: 2 workers / 1",
+    "drinking_floor_mimalloc_vs_system": "drinking plant: mimalloc / glibc time",
+    "drinking_diagram_mimalloc_vs_system": "drinking diagram: mimalloc / glibc time",
 }
 
 
