@@ -213,11 +213,10 @@ def ArmControlKernel_(T):
                 self._zeros_n = np.zeros(n)
                 self._kinematics_args = (self._elbow_on, self._layout,
                                          *robot.compiled_chain.args, *self._jit_walls)
-                imp_ = params.impedance
                 self._impedance_args = (
-                    self._K, float(imp_.damping_ratio), self._elbow_on,
+                    self._K, float(imp.damping_ratio), self._elbow_on,
                     self._p_elbow_nominal if self._elbow_on else np.zeros(3),
-                    float(imp_.elbow_stiffness), float(imp_.elbow_damping), self._Bt,
+                    float(imp.elbow_stiffness), float(imp.elbow_damping), self._Bt,
                     robot.effort_limits)
                 self._update_args = (
                     robot.joint_damping, self._jit_integrator, float(obs.gain),
