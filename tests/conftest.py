@@ -5,6 +5,27 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 import pytest  # noqa: E402
 
 
+def pytest_configure(config):
+    """pytest-xdist starts its workers after this: they start with mimalloc preloaded, as
+    ``assistive-drake`` runs (:mod:`assistive_drake.allocator`; the plant's share of the
+    suite is ~1/5 faster). A worker takes it out of ``LD_PRELOAD`` again, so what the tests
+    start (browsers, the command, which chooses for itself) starts as it would from a
+    shell. Without workers (``-n0``) nothing changes."""
+    from assistive_drake.allocator import mimalloc_library, preload_line
+    if "PYTEST_XDIST_WORKER" in os.environ:
+        library = mimalloc_library()
+        kept = [p for p in os.environ.get("LD_PRELOAD", "").replace(":", " ").split()
+                if library is None or p != str(library)]
+        if kept:
+            os.environ["LD_PRELOAD"] = " ".join(kept)
+        else:
+            os.environ.pop("LD_PRELOAD", None)
+        return
+    line = preload_line()
+    if line and getattr(config.option, "dist", "no") != "no":
+        os.environ["LD_PRELOAD"] = line.removeprefix("LD_PRELOAD=")
+
+
 @pytest.fixture(scope="session")
 def scene():
     """The held drinking scene (``scene.scenario.yaml``: arm and hand held), loaded once

@@ -92,3 +92,11 @@ def test_a_run_gives_the_same_numbers_with_either_allocator(tmp_path):
     same = {k: v for k, v in metrics["auto"].items() if k not in TIMING}
     assert len(same) > 5
     assert same == {k: v for k, v in metrics["system"].items() if k not in TIMING}
+
+
+@pytest.mark.skipif(not ON_WHEEL_PLATFORM or "PYTEST_XDIST_WORKER" not in os.environ
+                    or os.environ.get(allocator.ENV) == "system",
+                    reason="the suite's workers preload mimalloc (conftest.py)")
+def test_the_suite_s_workers_run_with_mimalloc_and_do_not_pass_it_on():
+    assert allocator.active_allocator() == "mimalloc"
+    assert str(allocator.mimalloc_library()) not in os.environ.get("LD_PRELOAD", "")
