@@ -131,6 +131,8 @@ def one_worker(tmp_path_factory):
 def test_two_workers_give_the_same_trials_as_one(one_worker, tmp_path):
     study, lines = one_worker
     assert len(lines) == 4 and all(line["status"] == "ok" for line in lines)
+    # Which allocator timed the trial (the workers inherit the command's preload).
+    assert all(line["allocator"] in ("mimalloc", "system") for line in lines)
     two = run_study(study, tmp_path / "out", workers=2, progress=False)
     assert _comparable(two) == _comparable(lines)
     assert _comparable(read_results(tmp_path / "out" / "trials.jsonl")) == _comparable(lines)

@@ -209,8 +209,10 @@ def _cell_scenario(spec: TrialSpec):
 def run_trial(spec: TrialSpec) -> dict:
     """Runs one trial and returns its results line (a ``failed`` line if it raises)."""
     from . import __version__
+    from .allocator import active_allocator
     line = {"key": spec.key, "cell": dict(spec.cell), "seed": spec.seed,
-            "version": __version__, "scenario_hash": _hash(spec.scenario)}
+            "version": __version__, "scenario_hash": _hash(spec.scenario),
+            "allocator": active_allocator()}
     start = time.perf_counter()
     try:
         from .build import build_diagram
