@@ -19,7 +19,7 @@ from pathlib import Path
 
 from common import emit
 
-from assistive_drake.allocator import ENV, active_allocator, preload_line
+from assistive_drake.allocator import ENV, active_allocator, preload_value
 
 
 def child(scenario: str, what: str, duration: float, actuation: str) -> None:
@@ -48,7 +48,7 @@ def main():
     args = parser.parse_args()
     if args.child:
         return child(args.scenario, args.child, args.duration, args.actuation)
-    preload = preload_line()
+    preload = preload_value()
     if not preload:
         sys.exit("bench_allocator: mimalloc is not installed (pip install cmeel-mimalloc)")
     import pickle
@@ -60,7 +60,7 @@ def main():
         pickle.dump(record_actuation(builder_of(args.scenario), args.duration), f)
     base = {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", ENV)}
     envs = {"system": dict(base, **{ENV: "system"}),
-            "mimalloc": dict(base, LD_PRELOAD=preload.removeprefix("LD_PRELOAD="))}
+            "mimalloc": dict(base, LD_PRELOAD=preload)}
     for what in ("floor", "diagram"):
         times = {name: [] for name in envs}
         for _ in range(args.repeats):

@@ -11,19 +11,17 @@ def pytest_configure(config):
     suite is ~1/5 faster). A worker takes it out of ``LD_PRELOAD`` again, so what the tests
     start (browsers, the command, which chooses for itself) starts as it would from a
     shell. Without workers (``-n0``) nothing changes."""
-    from assistive_drake.allocator import mimalloc_library, preload_line
+    from assistive_drake.allocator import preload_value, preload_without_mimalloc
     if "PYTEST_XDIST_WORKER" in os.environ:
-        library = mimalloc_library()
-        kept = [p for p in os.environ.get("LD_PRELOAD", "").replace(":", " ").split()
-                if library is None or p != str(library)]
+        kept = preload_without_mimalloc()
         if kept:
-            os.environ["LD_PRELOAD"] = " ".join(kept)
+            os.environ["LD_PRELOAD"] = kept
         else:
             os.environ.pop("LD_PRELOAD", None)
         return
-    line = preload_line()
-    if line and getattr(config.option, "dist", "no") != "no":
-        os.environ["LD_PRELOAD"] = line.removeprefix("LD_PRELOAD=")
+    value = preload_value()
+    if value and getattr(config.option, "dist", "no") != "no":
+        os.environ["LD_PRELOAD"] = value
 
 
 @pytest.fixture(scope="session")

@@ -26,7 +26,7 @@ import sys
 from pathlib import Path
 
 __all__ = ["ENV", "AllocatorError", "active_allocator", "mimalloc_library", "preload_line",
-           "reexec_with_fast_allocator"]
+           "preload_value", "preload_without_mimalloc", "reexec_with_fast_allocator"]
 
 #: The environment variable that chooses the allocator (``auto`` or ``system``).
 ENV = "ASSISTIVE_DRAKE_ALLOCATOR"
@@ -72,15 +72,25 @@ def active_allocator() -> str:
     return "mimalloc" if "libmimalloc" in maps else "system"
 
 
-def preload_line() -> str:
-    """``LD_PRELOAD=<libmimalloc.so>`` (with what ``LD_PRELOAD`` held), or ``""`` if
-    mimalloc is not installed or ``ASSISTIVE_DRAKE_ALLOCATOR=system``."""
+def preload_without_mimalloc() -> str:
+    """What ``LD_PRELOAD`` holds besides mimalloc (``""`` if nothing)."""
+    return " ".join(p for p in os.environ.get("LD_PRELOAD", "").replace(":", " ").split()
+                    if Path(p).name != "libmimalloc.so")
+
+
+def preload_value() -> str:
+    """The ``LD_PRELOAD`` value that preloads mimalloc (first, then what ``LD_PRELOAD``
+    held), or ``""`` if mimalloc is not installed or ``ASSISTIVE_DRAKE_ALLOCATOR=system``."""
     library = mimalloc_library() if _choice() == "auto" else None
     if library is None:
         return ""
-    others = [p for p in os.environ.get("LD_PRELOAD", "").replace(":", " ").split()
-              if Path(p).name != library.name]
-    return f"LD_PRELOAD={' '.join([str(library), *others])}"
+    return " ".join(p for p in (str(library), preload_without_mimalloc()) if p)
+
+
+def preload_line() -> str:
+    """``LD_PRELOAD=`` :func:`preload_value`, or ``""`` where that is empty."""
+    value = preload_value()
+    return f"LD_PRELOAD={value}" if value else ""
 
 
 def reexec_with_fast_allocator() -> None:
@@ -89,10 +99,10 @@ def reexec_with_fast_allocator() -> None:
     Call it first thing in a command's entry point, before any work is done."""
     if _choice() != "auto" or os.environ.get(_GUARD) or active_allocator() == "mimalloc":
         return
-    line = preload_line()
-    if not line:
+    value = preload_value()
+    if not value:
         return
-    env = dict(os.environ, LD_PRELOAD=line.removeprefix("LD_PRELOAD="), **{_GUARD: "1"})
+    env = dict(os.environ, LD_PRELOAD=value, **{_GUARD: "1"})
     sys.stdout.flush()
     sys.stderr.flush()
     try:

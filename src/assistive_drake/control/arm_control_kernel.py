@@ -531,11 +531,11 @@ class _ImpedanceBuffer:
 
     def __init__(self, n, flat=None):
         self.flat = np.zeros(n + 1) if flat is None else flat
-        self._n = n
+        self._n, self._u = n, self.flat[:n]
 
     @property
     def value(self):
-        return self.flat[:self._n], self.flat[self._n] > 0.5
+        return self._u, self.flat[self._n] > 0.5
 
     def __deepcopy__(self, memo):
         return _ImpedanceBuffer(self._n, self.flat.copy())

@@ -14,17 +14,13 @@ from .kernel_jit import AVAILABLE, _jit, impedance_step, kernel_update, state_la
 __all__ = ["AVAILABLE", "KINEMATICS_FIELDS", "impedance_into", "kernel_update_from",
            "kinematics_and_walls", "kinematics_layout"]
 
-# One compiled call per cache entry, writing into a buffer the cache value owns (one per
-# context), so no arrays are made or boxed per step: on 7 joints each returned array costs
-# about as much as its arithmetic.
-
 #: The fields of the kinematics buffer of :func:`kinematics_and_walls`, in order, with their
 #: shapes for n joints and m walls.
 KINEMATICS_FIELDS = (("X", (7,)), ("V", (6,)), ("f", (3,)), ("tau", ("n",)),
                      ("active", ("m",)), ("q", ("n",)), ("v", ("n",)), ("R", (3, 3)),
                      ("p", (3,)), ("J", (6, "n")), ("M", ("n", "n")), ("g", ("n",)),
                      ("Cv", ("n",)), ("Mdv", ("n",)), ("J_e", (3, "n")), ("p_e", (3,)))
-_X, _V, _F, _TAU, _ACTIVE, _Q, _VEL, _R, _P, _J, _M, _G, _CV, _MDV, _JE, _PE, _END = range(17)
+_X, _V, _F, _TAU, _ACTIVE, _Q, _VEL, _R, _P, _J, _M, _G, _CV, _MDV, _JE, _PE = range(16)
 
 
 def kinematics_layout(n: int, m: int) -> tuple[np.ndarray, dict]:
