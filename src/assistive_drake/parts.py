@@ -20,7 +20,8 @@ from typing import Any, Callable
 import numpy as np
 from matplotlib.figure import Figure
 from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
-from pydrake.systems.framework import Context, Diagram, DiagramBuilder, OutputPort
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder, EventStatus, OutputPort
 from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 
 from .scenario import Scenario
@@ -128,6 +129,20 @@ class BuiltDiagram:
         context = self.diagram.CreateDefaultContext()
         self.station.set_default_parameters(self.station.plant.GetMyMutableContextFromRoot(context))
         return context
+
+    def make_simulator(self, context: Context, monitors=()) -> Simulator:
+        """A ``Simulator`` of the diagram on ``context`` that calls the station's step hooks
+        (the arm's brakes) and then each of ``monitors`` (``f(root_context)``) after every
+        step. Without any, no monitor (no per-step Python call). Not initialised."""
+        simulator = Simulator(self.diagram, context)
+        hooks = list(self.station.step_hooks) + list(monitors)
+        if hooks:
+            def monitor(root_context):
+                for hook in hooks:
+                    hook(root_context)
+                return EventStatus.Succeeded()
+            simulator.set_monitor(monitor)
+        return simulator
 
     def driver(self, name: str):
         """A system inside the station by name (``grasp_check``, ``collision_detector``)."""

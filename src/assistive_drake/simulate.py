@@ -8,7 +8,7 @@ import logging
 import time
 from pathlib import Path
 
-from pydrake.systems.analysis import Simulator
+from pydrake.systems.analysis import Simulator  # noqa: F401  (RunResult's type)
 from tqdm.auto import tqdm
 
 from .allocator import active_allocator
@@ -51,7 +51,7 @@ def simulate(built: BuiltDiagram, duration: float | None = None, *,
 
     context = built.create_context()
     initial = context.Clone()
-    simulator = Simulator(built.diagram, context)
+    simulator = built.make_simulator(context)
     simulator.set_target_realtime_rate(rate)
     if visualizer is not None:
         visualizer.StartRecording(set_transforms_while_recording=live)

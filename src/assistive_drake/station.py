@@ -56,6 +56,10 @@ class Station:
     """role → :class:`~assistive_drake.drivers.DriverPorts` of the drivers inside."""
     roles: dict = dataclasses.field(default_factory=dict)
     """role (``arm``, ``hand``, ``gripper``, ``base``) → its model instance."""
+    step_hooks: list = dataclasses.field(default_factory=list)
+    """``hook(root_context)`` after every simulator step: what the drivers do to the plant
+    that no port can (the arm's brakes lock its joints in the plant's context). A simulator
+    made by :meth:`~assistive_drake.parts.BuiltDiagram.make_simulator` calls them."""
 
     def set_default_parameters(self, plant_context: Context, fill: str | None = None) -> None:
         """Applies what the scenario sets at run time to a plant context: the bottle's fill

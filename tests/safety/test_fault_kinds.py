@@ -122,8 +122,12 @@ def test_a_camera_blackout_loses_the_face_and_holds_the_target(tmp_path):
     ("base: reach\nfaults:\n- {kind: torque_bias, joint: 1, at: 1.0}\n",
      "torque_bias needs a value"),
     ("base: reach\nfaults:\n- {kind: hmi_loss, at: 1.0, value: 2}\n", "faults[0].value"),
-    ("base: reach\nfaults:\n- {kind: torque_bias, joint: 1, camera: left, value: 1}\n",
+    ("base: reach\nfaults:\n- {kind: torque_bias, joint: 1, at: 1.0, camera: left, value: 1}\n",
      "only camera_blackout names a camera"),
+    ("base: reach\nhealth: {}\nfaults:\n- {kind: actuator_limp, joint: 1}\n",
+     "faults[0].at: actuator_limp needs the time it starts"),
+    ("base: reach\nhealth: {}\nfaults:\n- {kind: encoder_freeze, at: 1.0}\n",
+     "faults[0].joint: encoder_freeze needs the arm joint"),
 ])
 def test_misplaced_faults_are_one_line_errors_exit_2(tmp_path, capsys, text, fragment):
     path = tmp_path / "bad.scenario.yaml"

@@ -111,13 +111,20 @@ def test_actuator_limp_and_torque_loss():
 
 
 @pytest.mark.parametrize("fault, fragment", [
-    (FaultConfig("encoder_melt"), "faults[0].kind: expected one of"),
-    (FaultConfig("encoder_offset"), "faults[0].value: encoder_offset needs a value"),
-    (FaultConfig("torque_loss", value=1.5), "faults[0].value: expected"),
-    (FaultConfig("actuator_limp", value=1.0), "actuator_limp takes no value"),
-    (FaultConfig("actuator_limp", at=2.0, until=1.0), "faults[0].until: expected"),
-    (FaultConfig("actuator_limp", joint=-1), "faults[0].joint: expected a joint index"),
-    (FaultConfig("actuator_limp", at=float("nan")), "faults[0].at: expected"),
+    (FaultConfig("encoder_melt", at=1.0), "faults[0].kind: expected one of"),
+    (FaultConfig("encoder_offset", joint=0, at=1.0), "faults[0].value: encoder_offset needs a value"),
+    (FaultConfig("torque_loss", joint=0, at=1.0, value=1.5), "faults[0].value: expected"),
+    (FaultConfig("actuator_limp", joint=0, at=1.0, value=1.0), "actuator_limp takes no value"),
+    (FaultConfig("actuator_limp", joint=0, at=2.0, until=1.0), "faults[0].until: expected"),
+    (FaultConfig("actuator_limp", joint=-1, at=1.0), "faults[0].joint: expected a joint index"),
+    (FaultConfig("actuator_limp", joint=True, at=1.0), "faults[0].joint: expected a joint index"),
+    (FaultConfig("actuator_limp", joint=0, at=float("nan")), "faults[0].at: expected"),
+    # An entry that does not say when or where is not a fault at t = 0 on joint 0.
+    (FaultConfig("actuator_limp", joint=2), "faults[0].at: actuator_limp needs the time"),
+    (FaultConfig("hmi_loss"), "faults[0].at: hmi_loss needs the time"),
+    (FaultConfig("encoder_freeze", at=1.0), "faults[0].joint: encoder_freeze needs the arm joint"),
+    (FaultConfig("torque_bias", at=1.0, value=1.0), "faults[0].joint: torque_bias needs"),
+    (FaultConfig("hmi_loss", joint=1, at=1.0), "faults[0].joint: hmi_loss breaks no arm joint"),
 ])
 def test_malformed_faults_are_one_line_errors(fault, fragment):
     with pytest.raises(ScenarioError) as info:
@@ -127,7 +134,7 @@ def test_malformed_faults_are_one_line_errors(fault, fragment):
 
 def test_a_joint_the_arm_does_not_have_is_refused_by_the_station():
     s = load_scenario("reach")
-    s = dataclasses.replace(s, faults=[FaultConfig("actuator_limp", joint=7)])
+    s = dataclasses.replace(s, faults=[FaultConfig("actuator_limp", joint=7, at=1.0)])
     with pytest.raises(ScenarioError, match=r"faults\[0\]\.joint: expected 0\.\.6"):
         make_station(s)
 

@@ -7,7 +7,7 @@ import dataclasses
 import typing
 
 import numpy as np
-from pydrake.common.value import AbstractValue
+from pydrake.common.value import AbstractValue, Value
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import ImageRgba8U
 
@@ -40,10 +40,10 @@ class FaultConfig:
     each with probability ``value``, default all: the planner gets the last one, then,
     after ``timeout_s``, nothing — a stale link), ``camera_blackout`` (``camera`` sees
     black)."""
-    joint: int = 0
-    """The arm joint, 0-based."""
-    at: float = 0.0
-    """When it starts, s."""
+    joint: typing.Optional[int] = None
+    """The arm joint, 0-based (required for the arm's kinds)."""
+    at: typing.Optional[float] = None
+    """When it starts, s (required)."""
     until: typing.Optional[float] = None
     """When it ends, s (none: for good)."""
     value: typing.Optional[float] = None
@@ -57,6 +57,11 @@ class FaultConfig:
     def active(self, t: float) -> bool:
         return self.at <= t and (self.until is None or t < self.until)
 
+    @property
+    def has_joint(self) -> bool:
+        """Whether the kind breaks one arm joint (and so needs ``joint``)."""
+        return self.kind in ARM_KINDS
+
 
 def check_faults(faults: list, where: str, n_joints: typing.Optional[int] = None) -> None:
     """One-line :class:`ScenarioError` for a malformed ``faults:`` entry (``n_joints``: the
@@ -64,10 +69,17 @@ def check_faults(faults: list, where: str, n_joints: typing.Optional[int] = None
     for i, f in enumerate(faults):
         key = f"faults[{i}]"
         check_choice(where, f"{key}.kind", f.kind, FAULT_KINDS)
-        if f.joint < 0:
+        if f.at is None:
+            raise ScenarioError(f"{where}: {key}.at: {f.kind} needs the time it starts, s")
+        if f.has_joint and f.joint is None:
+            raise ScenarioError(f"{where}: {key}.joint: {f.kind} needs the arm joint it "
+                                f"breaks (0-based)")
+        if not f.has_joint and f.joint is not None:
+            raise ScenarioError(f"{where}: {key}.joint: {f.kind} breaks no arm joint")
+        if f.joint is not None and (isinstance(f.joint, bool) or f.joint < 0):
             raise ScenarioError(f"{where}: {key}.joint: expected a joint index >= 0, got "
                                 f"{f.joint}")
-        if n_joints is not None and f.joint >= n_joints:
+        if n_joints is not None and f.joint is not None and f.joint >= n_joints:
             raise ScenarioError(f"{where}: {key}.joint: expected 0..{n_joints - 1} (the arm's "
                                 f"joints), got {f.joint}")
         check_number(where, f"{key}.at", f.at, low=0.0)
@@ -108,7 +120,34 @@ def check_applied(faults: list, diagram, station_diagram, where: str) -> None:
                                 f"diagram has none")
 
 
-class EncoderFaults(LeafSystem):
+class _FaultsParameter:
+    """The faults of one family as an abstract parameter of the context (the constructor's
+    list by default): the same diagram runs another fault of the family, from a context
+    cloned before it starts (a fault matrix shares one prefix per family)."""
+
+    KINDS: tuple = ()
+
+    def _declare_faults(self, faults: list) -> list:
+        mine = [f for f in faults if f.kind in self.KINDS]
+        self._faults_parameter = self.DeclareAbstractParameter(model_value=Value[object](mine))
+        return mine
+
+    def faults(self, context) -> list:
+        """The faults this system applies in ``context``."""
+        return context.get_abstract_parameter(self._faults_parameter).get_value()
+
+    def set_faults(self, context, faults: list) -> None:
+        """Applies ``faults`` (those of this system's kinds) in ``context``, in place of the
+        constructor's; a system with state per fault keeps their number."""
+        mine = [f for f in faults if f.kind in self.KINDS]
+        self._check_count(mine)
+        context.get_mutable_abstract_parameter(self._faults_parameter).set_value(mine)
+
+    def _check_count(self, faults: list) -> None:
+        pass
+
+
+class EncoderFaults(_FaultsParameter, LeafSystem):
     """The arm's encoders with faults: the true state in, what the controller reads out.
 
     .. pydrake_system::
@@ -124,12 +163,14 @@ class EncoderFaults(LeafSystem):
     reading of the last step before ``at`` (kept in the state, updated every ``period``).
     """
 
+    KINDS = ENCODER_KINDS
+
     def __init__(self, faults: list, n_joints: int, period: float):
-        super().__init__()
-        self._faults = [f for f in faults if f.kind in ENCODER_KINDS]
+        LeafSystem.__init__(self)
+        self._count = len(self._declare_faults(faults))
         self._n = n_joints
         self._state = self.DeclareVectorInputPort(name="state", size=2 * n_joints)
-        self._held = self.DeclareDiscreteState(num_state_variables=max(1, len(self._faults)))
+        self._held = self.DeclareDiscreteState(num_state_variables=max(1, self._count))
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period, offset_sec=0.0,
                                                 update=self._hold)
         self.DeclareVectorOutputPort(name="encoder_state", size=2 * n_joints, calc=self._calc)
@@ -140,10 +181,15 @@ class EncoderFaults(LeafSystem):
     def get_output_port_encoder_state(self):
         return self.GetOutputPort("encoder_state")
 
+    def _check_count(self, faults: list) -> None:
+        if len(faults) != self._count:
+            raise ValueError(f"EncoderFaults: built for {self._count} encoder faults, got "
+                             f"{len(faults)}")
+
     def _hold(self, context, discrete_state):
         t, x = context.get_time(), self._state.Eval(context)
         held = context.get_discrete_state(self._held).value().copy()
-        for i, f in enumerate(self._faults):
+        for i, f in enumerate(self.faults(context)):
             if t < f.at:
                 held[i] = x[f.joint]
         discrete_state.get_mutable_vector(self._held).SetFromVector(held)
@@ -151,7 +197,7 @@ class EncoderFaults(LeafSystem):
     def _calc(self, context, output):
         t, x = context.get_time(), self._state.Eval(context).copy()
         held = context.get_discrete_state(self._held).value()
-        for i, f in enumerate(self._faults):
+        for i, f in enumerate(self.faults(context)):
             if not f.active(t):
                 continue
             if f.kind == "encoder_freeze":
@@ -162,7 +208,7 @@ class EncoderFaults(LeafSystem):
         output.SetFromVector(x)
 
 
-class ActuatorFaults(LeafSystem):
+class ActuatorFaults(_FaultsParameter, LeafSystem):
     """The arm's motors with faults: the commanded torque in, what the joints get out.
 
     .. pydrake_system::
@@ -177,9 +223,11 @@ class ActuatorFaults(LeafSystem):
     it by 1 − value (actuation order = the arm's joint order).
     """
 
+    KINDS = ACTUATOR_KINDS
+
     def __init__(self, faults: list, n_joints: int):
-        super().__init__()
-        self._faults = [f for f in faults if f.kind in ACTUATOR_KINDS]
+        LeafSystem.__init__(self)
+        self._declare_faults(faults)
         self._commanded = self.DeclareVectorInputPort(name="commanded", size=n_joints)
         self.DeclareVectorOutputPort(name="applied", size=n_joints, calc=self._calc)
 
@@ -191,13 +239,13 @@ class ActuatorFaults(LeafSystem):
 
     def _calc(self, context, output):
         t, u = context.get_time(), self._commanded.Eval(context).copy()
-        for f in self._faults:
+        for f in self.faults(context):
             if f.active(t):
                 u[f.joint] *= 0.0 if f.kind == "actuator_limp" else 1.0 - f.value
         output.SetFromVector(u)
 
 
-class TorqueSensorFaults(LeafSystem):
+class TorqueSensorFaults(_FaultsParameter, LeafSystem):
     """The arm's joint-torque sensors with faults: the applied torque in, the reading out.
 
     .. pydrake_system::
@@ -211,9 +259,11 @@ class TorqueSensorFaults(LeafSystem):
     While a ``torque_bias`` is active its joint reads ``value`` N·m more (actuation order).
     """
 
+    KINDS = ("torque_bias",)
+
     def __init__(self, faults: list, n_joints: int):
-        super().__init__()
-        self._faults = [f for f in faults if f.kind == "torque_bias"]
+        LeafSystem.__init__(self)
+        self._declare_faults(faults)
         self._applied = self.DeclareVectorInputPort(name="applied", size=n_joints)
         self.DeclareVectorOutputPort(name="measured", size=n_joints, calc=self._calc)
 
@@ -225,7 +275,7 @@ class TorqueSensorFaults(LeafSystem):
 
     def _calc(self, context, output):
         t, u = context.get_time(), self._applied.Eval(context).copy()
-        for f in self._faults:
+        for f in self.faults(context):
             if f.active(t):
                 u[f.joint] += f.value
         output.SetFromVector(u)
