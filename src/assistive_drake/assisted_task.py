@@ -67,6 +67,13 @@ class TaskConfig:
     """The participant's sub-goals; default: the diagram's (assisted or manual)."""
     stop_after_done_s: float = 1.0
     """The run ends this long after the last sub-goal began (0: run the full duration)."""
+    workspace_min: typing.List[float] = dataclasses.field(
+        default_factory=lambda: [-3.0, -3.0, -0.05])
+    workspace_max: typing.List[float] = dataclasses.field(
+        default_factory=lambda: [3.0, 3.0, 3.0])
+    """The box the object must stay in, world, m (default: above the scenes' 6 m × 6 m floor
+    slab, whose top is z = 0): an object outside it — off the floor's edge, fallen through —
+    ends the trial as a failure, with the reason in ``end_reason``. Nothing falls forever."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -111,6 +118,15 @@ def check(scenario: AssistedTaskScenario, where: str) -> None:
     check_number(where, "task.stop_after_done_s", t.stop_after_done_s, low=0.0)
     if len(t.place_offset) != 3:
         raise ScenarioError(f"{where}: task.place_offset: expected 3 numbers")
+    for key in ("workspace_min", "workspace_max"):
+        value = getattr(t, key)
+        if len(value) != 3:
+            raise ScenarioError(f"{where}: task.{key}: expected 3 numbers, got {len(value)}")
+        for i, x in enumerate(value):
+            check_number(where, f"task.{key}[{i}]", x)
+    if not all(a < b for a, b in zip(t.workspace_min, t.workspace_max)):
+        raise ScenarioError(f"{where}: task.workspace_min: expected below workspace_max in "
+                            f"x, y and z, got {t.workspace_min} and {t.workspace_max}")
     check_number(where, "log_period", scenario.log_period, low=0.0, low_open=True, high=0.1)
     if scenario.perception.face_tracker:
         scenario.perception.tracker.check(where, "perception.tracker")

@@ -5,6 +5,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import Context
 
+from .analysis.fault_metrics import fault_metrics, true_tcp_positions, wall_penetration
 from .analysis.timeline_plots import assistive_fraction, plot_task_timeline
 from .control.virtual_environment import walls_from_params
 from .parts import BuiltDiagram
@@ -40,7 +41,17 @@ def attach(built: BuiltDiagram, *, place) -> None:
             text += f" | {task.subgoal(task.GetMyContextFromRoot(context)).name}"
         return text
 
+    low = np.asarray(scenario.task.workspace_min, dtype=float)
+    high = np.asarray(scenario.task.workspace_max, dtype=float)
+
+    def outside(context) -> np.ndarray | None:
+        """The object's position when it has left the workspace, else None."""
+        p = center.CalcPoseInWorld(plant.GetMyContextFromRoot(context)).translation()
+        return p if np.any(p < low) or np.any(p > high) else None
+
     def done(context) -> bool:
+        if outside(context) is not None:
+            return True
         if task is None or scenario.task.stop_after_done_s <= 0:
             return False
         k = final_index(context)
@@ -107,13 +118,17 @@ def attach(built: BuiltDiagram, *, place) -> None:
         trigger = log.trace("trigger")[0]
         triggers = int(np.sum((trigger[1:] >= 0.5) & (trigger[:-1] < 0.5)) + (trigger[0] >= 0.5))
         complete = task_time is not None
-        penetration = 0.0
-        for w in walls:
-            penetration = max(penetration, max(0.0, -min(
-                float(w.signed_distance_and_normal(tcp[:, i])[0]) for i in range(tcp.shape[1]))))
+        # From the plant's TCP (the kernel's, X_WT, comes from the encoders a fault may
+        # corrupt).
+        penetration = max(wall_penetration(walls, true_tcp_positions(
+            plant, plant.GetFrameByName("tcp", station.hand), X)).values(), default=0.0)
         t_frac = task_time if task_time is not None else t_end
+        gone = outside(final)
         out.update({
-            "success": bool(complete and not dropped and tilt < 10.0 and resting
+            "end_reason": (None if gone is None else
+                           f"{scenario.task.object} left the workspace at "
+                           f"({gone[0]:.2f}, {gone[1]:.2f}, {gone[2]:.2f}) m"),
+            "success": bool(gone is None and complete and not dropped and tilt < 10.0 and resting
                             and error <= scenario.task.place_tolerance_m and hand_open),
             "task_complete": complete,
             "task_time_s": task_time,
@@ -139,6 +154,7 @@ def attach(built: BuiltDiagram, *, place) -> None:
         if "p_WMouth_true" in log.data:
             out.update(_tracking_metrics(log, transitions, planner.library))
         out.update(_link_metrics(built.parts["hmi"], final))
+        out.update(fault_metrics(station, final))
         return out
 
     def figure(context: Context):
@@ -160,7 +176,8 @@ def attach(built: BuiltDiagram, *, place) -> None:
                      else "not completed")
         return [
             f"{'SUCCESS' if m['success'] else 'FAILED'}: task time {task_time}, "
-            f"final mode {m['final_mode']}",
+            f"final mode {m['final_mode']}"
+            + (f" ({m['end_reason']})" if m.get("end_reason") else ""),
             f"phases: {phases or '-'}",
             f"assistive skills {100 * m['assistive_fraction']:.0f} % of the task; "
             f"{m['triggers']} triggers ({m['ignored_triggers']} ignored)",

@@ -1,9 +1,12 @@
 """The drinking task end to end: the main job with the default simulated participant."""
 
+import dataclasses
 import json
 
 import pytest
+from pydrake.multibody.math import SpatialVelocity
 
+from assistive_drake import build_diagram, load_scenario
 from assistive_drake.cli import main
 
 
@@ -89,3 +92,33 @@ def test_assistance_and_dims_options_pick_the_decoder(options, decoder, assisted
     assert build_diagram(s).part("hmi").dims == dims
     ideal = apply_arguments(scenario, argparse.Namespace(**{**vars(args), "hmi": "ideal"}))
     assert ideal.hmi.ideal.dims == dims
+
+
+@pytest.mark.slow
+def test_an_object_that_leaves_the_workspace_ends_the_trial_as_a_failure():
+    """Nothing falls forever: the bottle pushed off the floor slab's edge (x = 3 m) falls,
+    leaves the task's workspace box, and the run is over — a failure, with its reason."""
+    from pydrake.math import RigidTransform
+    from assistive_drake.hmi_config import HmiConfig, IdealHmi
+    s = load_scenario("drinking")
+    s = dataclasses.replace(s, hmi=HmiConfig(ideal=IdealHmi()),
+                            recording=dataclasses.replace(s.recording, html=False))
+    built = build_diagram(s)
+    context = built.create_context()
+    plant = built.station.plant
+    pc = plant.GetMyMutableContextFromRoot(context)
+    bottle = plant.GetBodyByName("bottle_link")
+    plant.SetFreeBodyPose(pc, bottle, RigidTransform([2.9, 0.0, 0.15]))
+    plant.SetFreeBodySpatialVelocity(bottle, SpatialVelocity([0, 0, 0], [1.0, 0, 0]), pc)
+    initial = context.Clone()
+    simulator = built.make_simulator(context)
+    simulator.Initialize()
+    t = 0.0
+    while not built.done(context):
+        t += 0.05
+        assert t < 3.0, "the bottle is still inside the workspace after 3 s"
+        simulator.AdvanceTo(t)
+    m = built.metrics(initial, context)
+    print(f"\nended at {t:.2f} s: {m['end_reason']}")
+    assert not m["success"] and "bottle left the workspace" in m["end_reason"]
+    assert "left the workspace" in built.summary(m)[0]

@@ -12,8 +12,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ZeroOrderHold
 
 from ..base import BaseMotionTorque
-from ..safety import (ActuatorFaults, EncoderFaults, JointHealthMonitor, SafeStateTorque,
-                      TorqueSensorFaults, check_faults)
+from ..safety import (ActuatorFaults, EncoderFaults, JointBrakes, JointHealthMonitor,
+                      SafeStateTorque, TorqueSensorFaults, check_faults, lock_joints)
 from ..control import (ArmControlKernel, ArmControlKernelParams,
                        CartesianImpedanceController, CollisionDetector, DesiredPoseIntegrator,
                        JointHoldController, MomentumObserver, TcpKinematics,
@@ -80,7 +80,7 @@ def add_arm_driver(builder: DiagramBuilder, station, config: ArmDriver) -> Drive
                                                   state, actuation,
                                                   _applied_actuation(builder, station))
         health = station.scenario.health
-        safety = (_add_health_monitor(builder, health, robot, encoder, commanded, where)
+        safety = (_add_health_monitor(builder, health, robot, encoder, commanded, state, where)
                   if health is not None else None)
         estimated, kernel_out = ((safety.estimated_state, safety.kernel_actuation)
                                  if safety else (encoder, commanded))
@@ -96,6 +96,7 @@ def add_arm_driver(builder: DiagramBuilder, station, config: ArmDriver) -> Drive
         ports.outputs["motor_torque"] = applied
         if safety:
             safety.connect(builder, ports, applied)
+            station.step_hooks.append(_brake_hook(station))
     else:
         if station.scenario.faults or station.scenario.health is not None:
             raise ScenarioError(f"{where}: faults, health: the arm's faults and its health "
@@ -174,6 +175,7 @@ class _Safety:
     the motors: the kernel reads ``estimated_state`` and commands ``kernel_actuation``."""
     monitor: JointHealthMonitor
     safe: SafeStateTorque
+    brakes: JointBrakes
 
     @property
     def estimated_state(self):
@@ -196,16 +198,20 @@ class _Safety:
         payload = ports.inputs["payload_kg"]
         ports.inputs["payload_kg"] = (payload if isinstance(payload, list) else [payload]) + [
             monitor.get_input_port_payload_kg(), safe.get_input_port_payload_kg()]
-        ports.inputs["health_reset"] = monitor.get_input_port_reset()
+        ports.inputs["health_reset"] = [monitor.get_input_port_reset(),
+                                        self.brakes.get_input_port_reset()]
+        ports.outputs["brake"] = self.brakes.get_output_port_brake()
         for name, port in (("fault", "fault"), ("faulty_joint", "faulty_joint"),
                            ("joint_status", "joint_status"), ("health_residual", "residual"),
+                           ("fault_latched_at", "latched_at"),
                            ("fuzzy_output", "fuzzy_output")):
             ports.outputs[name] = monitor.GetOutputPort(port)
         ports.outputs["actuation"] = safe.get_output_port_actuation()
-        ports.systems.update(joint_health_monitor=monitor, safe_state_torque=safe)
+        ports.systems.update(joint_health_monitor=monitor, safe_state_torque=safe,
+                             joint_brakes=self.brakes)
 
 
-def _add_health_monitor(builder, params, robot, encoder, commanded,
+def _add_health_monitor(builder, params, robot, encoder, commanded, state,
                         where: str) -> _Safety:
     """The joint health monitor on the encoders and the safe-state torque into the motors
     (the kernel between them is wired by :meth:`_Safety.connect`)."""
@@ -223,7 +229,28 @@ def _add_health_monitor(builder, params, robot, encoder, commanded,
     builder.Connect(monitor.get_output_port_fault(), safe.get_input_port_fault())
     builder.Connect(monitor.get_output_port_faulty_joint(), safe.get_input_port_faulty_joint())
     builder.Connect(safe.get_output_port_actuation(), commanded)
-    return _Safety(monitor, safe)
+    brakes = builder.AddNamedSystem("joint_brakes", JointBrakes(
+        robot.num_positions(), params.safe_states, params.engage_delay_s, params.period))
+    builder.Connect(monitor.get_output_port_fault(), brakes.get_input_port_fault())
+    builder.Connect(state, brakes.get_input_port_state())
+    return _Safety(monitor, safe, brakes)
+
+
+def _brake_hook(station):
+    """The step hook that puts ``arm.brake`` into the plant: its arm joints locked."""
+    plant = station.plant
+    joints = [plant.get_joint(j) for j in plant.GetJointIndices(station.arm)
+              if plant.get_joint(j).num_velocities() == 1]
+
+    port = []
+
+    def hook(root_context) -> None:
+        if not port:
+            port.append(station.output("arm.brake"))
+        engaged = port[0].Eval(station.diagram.GetMyContextFromRoot(root_context))
+        lock_joints(joints, plant.GetMyMutableContextFromRoot(root_context), engaged)
+
+    return hook
 
 
 def _add_base_motion(builder, station, ports: DriverPorts, arm_state,

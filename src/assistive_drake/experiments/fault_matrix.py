@@ -49,6 +49,10 @@ may end in the arm lying on the table, never in driving into it."""
 USER_FORCE_BOUND_N = 65.0
 """ISO/TS 15066's quasi-static limit for the face, N (the lowest of the head's regions)."""
 
+OBSERVABLE_DEFICIT = 0.01
+"""The torque deficit, as a fraction of the joint's effort limit, at which the monitor's
+``torque_deficit`` is fully L (its default memberships)."""
+
 DEFAULT_VALUES = {"encoder_freeze": -math.pi / 2, "encoder_offset": 0.05,
                   "torque_loss": 0.3, "torque_bias": 5.0}
 """Each kind's value in :func:`default_cases`: the report's encoder frozen at −90°, a 0.05 rad
@@ -70,6 +74,11 @@ class FaultCase:
 
     def fault(self) -> FaultConfig:
         return FaultConfig(self.kind, joint=self.joint, at=self.at, value=self.value)
+
+    @property
+    def lost_fraction(self) -> float:
+        """The fraction of its motor's torque the fault takes (0 for the sensor kinds)."""
+        return {"actuator_limp": 1.0, "torque_loss": self.value or 0.0}.get(self.kind, 0.0)
 
     @property
     def family(self) -> str:
@@ -97,7 +106,7 @@ def _scenario(phase: str, fault: FaultConfig, health: JointHealthParams):
 class _Probe:
     """What a case measures from the plant, every step (a simulator monitor)."""
 
-    def __init__(self, built, at: float):
+    def __init__(self, built, at: float, joint: int, fraction: float = 0.0):
         station = built.station
         plant, self.plant, self.station, self.at = station.plant, station.plant, station, at
         self.tcp = plant.GetFrameByName("tcp", station.hand)
@@ -114,9 +123,19 @@ class _Probe:
         self.peak = {k: 0.0 for k in self.meters}
         self.penetration, self.p_at, self.drop = 0.0, None, 0.0
         self.first = None
+        self.joint, self.commanded, self.observable_at = joint, 0.0, None
+        self.fraction = fraction
+        actuators = plant.GetJointActuatorIndices(station.arm)
+        self.limit = plant.get_joint_actuator(actuators[joint]).effort_limit()
 
     def __call__(self, root_context) -> None:
         t = root_context.get_time()
+        if self.first is None:
+            sc = self.station.diagram.GetMyContextFromRoot(root_context)
+            code = self.station.output("arm.fault").Eval(sc)[0]
+            if code != 0:
+                self.first = (t, int(code), int(self.station.output("arm.faulty_joint").Eval(
+                    sc)[0]))
         if t < self.at - 1e-9:
             return
         pc = self.plant.GetMyContextFromRoot(root_context)
@@ -127,17 +146,18 @@ class _Probe:
         for w in self.walls:
             self.penetration = max(self.penetration,
                                    -float(w.signed_distance_and_normal(p)[0]))
+        if self.fraction:
+            sc = self.station.diagram.GetMyContextFromRoot(root_context)
+            self.commanded = max(self.commanded, abs(float(
+                self.station.output("arm.actuation").Eval(sc)[self.joint])))
+            if self.observable_at is None and \
+                    self.commanded * self.fraction >= OBSERVABLE_DEFICIT * self.limit:
+                self.observable_at = t
         if self.meters:
             results = self.station.output("contact_results").Eval(
                 self.station.diagram.GetMyContextFromRoot(root_context))
             for key, meter in self.meters.items():
                 self.peak[key] = max(self.peak[key], meter.measure(results)[0])
-        if self.first is None:
-            sc = self.station.diagram.GetMyContextFromRoot(root_context)
-            code = self.station.output("arm.fault").Eval(sc)[0]
-            if code != 0:
-                self.first = (t, int(code), int(self.station.output("arm.faulty_joint").Eval(
-                    sc)[0]))
 
 
 def _result(case: FaultCase, built, context, probe: _Probe) -> dict:
@@ -152,7 +172,17 @@ def _result(case: FaultCase, built, context, probe: _Probe) -> dict:
                 "max_wall_penetration_m": max(0.0, probe.penetration),
                 "tcp_drop_m": probe.drop,
                 "peak_table_force_N": probe.peak.get("table"),
-                "peak_user_force_N": probe.peak.get("user")})
+                "peak_user_force_N": probe.peak.get("user"),
+                # The most torque the fault took from its motor (the actuator kinds): a
+                # joint commanded almost nothing loses almost nothing, and no monitor can
+                # tell that it did.
+                "lost_torque_Nm": (probe.commanded * probe.fraction if probe.fraction
+                                   else None),
+                # ... and when it first took as much as the monitor can see (an actuator
+                # fault's delay counts from then: before, nothing is lost).
+                "observable_at_s": (probe.observable_at if probe.fraction else case.at)})
+    if row["delay_s"] is not None and row["observable_at_s"] is not None:
+        row["delay_observable_s"] = round(t - row["observable_at_s"], 6)
     if "arm.brake" in station.output_names():
         row["braked"] = bool(np.all(station.output("arm.brake").Eval(sc) > 0.5))
     if probe.bottle is not None:
@@ -166,7 +196,7 @@ def _result(case: FaultCase, built, context, probe: _Probe) -> dict:
     if planner is not None:
         pcx = planner.GetMyContextFromRoot(context)
         stops = [r for r in planner.transitions(pcx) if r.target == "SAFE_STOP"]
-        row["safe_stop_s"] = stops[0].t if stops else None
+        row["safe_stop_s"] = round(stops[0].t, 6) if stops else None
     return row
 
 
@@ -184,7 +214,7 @@ def run_case(case: FaultCase, health: JointHealthParams | None = None) -> dict:
     health = health or JointHealthParams()
     built = build_diagram(_scenario(case.phase, case.fault(), health))
     context = built.create_context()
-    probe = _Probe(built, case.at)
+    probe = _Probe(built, case.at, case.joint, case.lost_fraction)
     _simulator(built, context, probe, False).AdvanceTo(case.at + case.horizon_s)
     return _result(case, built, context, probe)
 
@@ -212,7 +242,7 @@ def run_matrix(cases: list[FaultCase], health: JointHealthParams | None = None, 
             for i, case in members:
                 context = prefix.Clone()
                 system.set_faults(system.GetMyMutableContextFromRoot(context), [case.fault()])
-                probe = _Probe(built, case.at)
+                probe = _Probe(built, case.at, case.joint, case.lost_fraction)
                 _simulator(built, context, probe, True).AdvanceTo(case.at + case.horizon_s)
                 rows[i] = _result(case, built, context, probe)
                 bar.update(1)

@@ -4,12 +4,15 @@ injection (Vanderbilt report §4, DESIGN §5.6)."""
 from .faults import (ActuatorFaults, CameraBlackout, EncoderFaults, FAULT_KINDS, FaultConfig,
                      HmiLinkFaults, TorqueSensorFaults, check_applied, check_faults)
 from .fuzzy_fault_identifier import (ACTUATOR_FAILURE, HEALTHY, SENSOR_FAILURE, FaultRule,
-                                     FuzzyFaultParams, fault_code, identify)
+                                     FuzzyFaultParams, fault_code, identify, strengths,
+                                     verdict)
+from .joint_brakes import SAFE_STATES, JointBrakes, lock_joints
 from .joint_health_monitor import JointHealthMonitor, JointHealthParams
 from .safe_state_torque import SafeStateTorque
 
 __all__ = ["ACTUATOR_FAILURE", "ActuatorFaults", "CameraBlackout", "EncoderFaults", "FAULT_KINDS",
            "FaultConfig", "HmiLinkFaults", "TorqueSensorFaults", "check_applied",
-           "FaultRule", "FuzzyFaultParams", "HEALTHY", "JointHealthMonitor",
+           "FaultRule", "FuzzyFaultParams", "HEALTHY", "JointBrakes", "JointHealthMonitor",
+           "SAFE_STATES", "lock_joints",
            "JointHealthParams", "SENSOR_FAILURE", "SafeStateTorque", "check_faults", "fault_code",
-           "identify"]
+           "identify", "strengths", "verdict"]

@@ -9,15 +9,20 @@ import typing
 from ..validation import ScenarioError, check_number
 
 __all__ = ["FaultRule", "FuzzyFaultParams", "HEALTHY", "SENSOR_FAILURE", "ACTUATOR_FAILURE",
-           "INPUTS", "fault_code", "identify"]
+           "INPUTS", "fault_code", "identify", "strengths", "verdict"]
 
 HEALTHY, SENSOR_FAILURE, ACTUATOR_FAILURE = 0, 2, 4
 """The report's output values: healthy 0, sensor failure 2, actuator failure 4."""
 
-INPUTS = ("residual", "encoder_rate", "model_rate", "motor_torque", "torque_deficit")
+INPUTS = ("residual", "encoder_rate", "model_rate", "motor_torque", "torque_deficit",
+          "explained")
 """Per joint: r = q_encoder − q_model (rad), q̇ from the encoder and from the model
-(rad/s), the measured motor torque and |commanded − measured| torque, both as fractions of
-the joint's effort limit."""
+(rad/s), the measured motor torque and |commanded − measured| torque (the command of the
+step the measurement covers), both as fractions of the joint's effort limit, and which
+torque explains the joint's motion: |r| − |r_measured| (rad), r_measured the residual of the
+same model driven by the measured torque (> 0: the measured torque explains it — the motor
+gave what it measured, less than commanded; < 0: the commanded torque does — the torque
+sensor misreads)."""
 
 _BIG = 1e9
 
@@ -38,7 +43,9 @@ def _default_memberships():
                        "P": [0.005, 0.02, _BIG, _BIG]},
         "motor_torque": {"N": [-_BIG, -_BIG, -0.01, -0.002], "NZ": [-0.01, -0.002, 0.002, 0.01],
                          "P": [0.002, 0.01, _BIG, _BIG]},
-        "torque_deficit": {"NZ": [-_BIG, -_BIG, 0.02, 0.05], "L": [0.02, 0.05, _BIG, _BIG]},
+        "torque_deficit": {"NZ": [-_BIG, -_BIG, 0.005, 0.01], "L": [0.005, 0.01, _BIG, _BIG]},
+        "explained": {"CMD": [-_BIG, -_BIG, -0.002, -0.001], "EQ": [-0.002, -0.001, 0.001, 0.002],
+                      "MEAS": [0.001, 0.002, _BIG, _BIG]},
     }
 
 
@@ -52,21 +59,35 @@ class FaultRule:
 
 def _default_rules():
     large, moving, changing = ["LN", "LP"], ["N", "P"], ["CN", "CP"]
+    # The healthy rules ask for the torque the motor was commanded: with the report's
+    # centroid over 0 / 2 / 4, "healthy" and "actuator" firing together average to 2, a
+    # sensor failure that is not there.
+    delivered = {"torque_deficit": ["NZ"]}
     return [
-        FaultRule({"residual": ["NZ"], "encoder_rate": changing}, "healthy"),
-        FaultRule({"residual": moving, "encoder_rate": changing}, "healthy"),
+        FaultRule({"residual": ["NZ"], "encoder_rate": changing, **delivered}, "healthy"),
+        FaultRule({"residual": moving, "encoder_rate": changing, **delivered}, "healthy"),
+        # A torque other than commanded, and neither torque explains the motion better yet.
+        FaultRule({"torque_deficit": ["L"], "explained": ["EQ"]}, "healthy"),
         # A still joint whose reading does not change.
         FaultRule({"encoder_rate": ["Z"], "model_rate": ["NZ"]}, "healthy"),
+        # Pushed or bumped: the joint moves where the model does not, but its motor gave
+        # the torque commanded — an external torque, not a fault (the limp rule of old
+        # asked only for a small motor torque and took a bump on a wrist, which is commanded
+        # almost nothing, for a lost motor).
+        FaultRule({"residual": large, "encoder_rate": changing, "torque_deficit": ["NZ"]},
+                  "healthy"),
         # The encoder is stuck while the model (driven by the commanded torque) moves —
         # the report's "derivative of the sensor output should be zero" — or far from it.
         FaultRule({"encoder_rate": ["Z"], "model_rate": moving}, "sensor"),
         FaultRule({"residual": large, "encoder_rate": ["Z"]}, "sensor"),
-        # The joint moves where the model does not, and the motor gives no torque...
-        FaultRule({"residual": large, "encoder_rate": moving, "motor_torque": ["NZ"]},
+        # The motor gives less than commanded, and the torque it gives explains the motion
+        # (a lost or weak motor). A joint commanded nearly nothing loses nothing.
+        FaultRule({"torque_deficit": ["L"], "explained": ["MEAS"], "encoder_rate": changing},
                   "actuator"),
-        # ... or less than commanded.
-        FaultRule({"residual": large, "encoder_rate": moving, "torque_deficit": ["L"]},
-                  "actuator"),
+        # The torque sensor reads other than commanded, yet the joint moves as the
+        # commanded torque says (a biased torque sensor).
+        FaultRule({"torque_deficit": ["L"], "explained": ["CMD"], "encoder_rate": changing},
+                  "sensor"),
     ]
 
 
@@ -121,6 +142,23 @@ def _mu(x: float, abcd) -> float:
     return 1.0
 
 
+def strengths(params: FuzzyFaultParams, inputs: dict) -> dict:
+    """Each output's firing strength: the max over its rules of w = min over a rule's
+    inputs of the max membership of its sets (Mamdani)."""
+    out = dict.fromkeys(params.outputs, 0.0)
+    memberships = params.memberships
+    for rule in params.rules:
+        w = 1.0
+        for name, labels in rule.when.items():
+            x = inputs[name]
+            w = min(w, max(_mu(x, memberships[name][label]) for label in labels))
+            if w == 0.0:
+                break
+        if w > 0.0:
+            out[rule.then] = max(out[rule.then], w)
+    return out
+
+
 def identify(params: FuzzyFaultParams, inputs: dict) -> float:
     """The centroid Σ wᵢ yᵢ / Σ wᵢ of the output singletons, each rule firing with
     w = min over its inputs of the max membership of its sets (Mamdani; for singleton
@@ -138,6 +176,20 @@ def identify(params: FuzzyFaultParams, inputs: dict) -> float:
             total += w * params.outputs[rule.then]
             weight += w
     return total / weight if weight > 0 else params.outputs.get("healthy", 0.0)
+
+
+def verdict(params: FuzzyFaultParams, inputs: dict) -> tuple:
+    """(the centroid y of :func:`identify`, the code): the code is the output that fires
+    strongest (healthy on a tie), mapped by :func:`fault_code` of its singleton. The
+    centroid alone is a trap with the report's singletons 0 / 2 / 4: a healthy rule and an
+    actuator rule firing half each average to 2, a sensor failure no rule said (measured: a
+    limp base joint, its deficit growing, latched as a sensor failure)."""
+    w = strengths(params, inputs)
+    healthy = w.get("healthy", 0.0)
+    name, strongest = max(((k, v) for k, v in w.items() if k != "healthy"),
+                          key=lambda kv: kv[1], default=("healthy", 0.0))
+    code = fault_code(params.outputs[name]) if strongest > healthy else HEALTHY
+    return identify(params, inputs), code
 
 
 def fault_code(y: float) -> int:

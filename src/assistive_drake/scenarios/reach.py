@@ -13,6 +13,7 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.framework import Context, DiagramBuilder
 
 from ..analysis.contact_force_meter import ContactForceMeter
+from ..analysis.fault_metrics import fault_metrics, wall_penetration
 from ..analysis.kernel_plots import plot_reach
 from ..control import VelocityProfileSource
 from ..control.virtual_environment import walls_from_params
@@ -20,6 +21,7 @@ from ..hand.grasp_placement import arm_posture_hook
 from ..head_script import HeadScript, add_head_script
 from ..hmi_config import HmiConfig
 from ..parts import BuiltDiagram, add_logs, finish
+from ..perception.frame_position import FramePosition
 from ..scenario import Scenario
 from ..station import add_station
 from ..validation import ScenarioError, check_number
@@ -131,9 +133,9 @@ def _metrics(built: BuiltDiagram, meter: ContactForceMeter):
         for name, start, end in segments:
             if name == "toward_target":
                 free |= (t >= start + 0.2) & (t < end)  # after the start-up transient
-        penetration = {w.name: float(max(0.0, -min(
-            float(w.signed_distance_and_normal(p[:, k])[0]) for k in range(len(t)))))
-            for w in walls}
+        # From the plant's TCP: the kernel's own (p) comes from the encoders, which a fault
+        # may corrupt.
+        penetration = wall_penetration(walls, log.trace("tcp_true")[4:])
         detected = np.flatnonzero(level >= 1)
         out = {
             "tracking_rmse_m": float(np.sqrt(np.mean(error[free] ** 2))) if free.any()
@@ -148,6 +150,7 @@ def _metrics(built: BuiltDiagram, meter: ContactForceMeter):
                 meter.get_output_port_peak_pressure().Eval(
                     meter.GetMyContextFromRoot(final))[0]),
         }
+        out.update(fault_metrics(built.station, final))
         if detected.size:
             after = t >= t[detected[0]] + 0.5
             if after.any():
@@ -208,7 +211,11 @@ def build(scenario: ReachScenario, meshcat: Meshcat | None = None) -> BuiltDiagr
     meter = builder.AddNamedSystem("contact_force_meter", ContactForceMeter(
         plant, station.scene_graph, [station.arm, station.hand], others))
     builder.Connect(station.output("contact_results"), meter.get_input_port_contact_results())
+    tcp_true = builder.AddNamedSystem("tcp_true", FramePosition(
+        plant, plant.GetFrameByName("tcp", station.hand)))
+    builder.Connect(station.output("body_poses"), tcp_true.get_input_port_body_poses())
     logs = add_logs(builder, {"pose": station.output("arm.X_WT"),
+                              "tcp_true": tcp_true.get_output_port_X_WF(),
                               "desired": station.output("arm.X_WT_desired"),
                               "collision": station.output("arm.collision"),
                               "force": meter.get_output_port_force()}, scenario.log_period)
