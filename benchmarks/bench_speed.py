@@ -52,7 +52,6 @@ def builder_of(name):
 def record_actuation(build, duration):
     """Runs the diagram once (untimed) and returns {instance: (times, applied actuation)},
     read after every step from the station's ``<instance>.net_actuation`` outputs."""
-    from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import EventStatus
     built = build()
     scenario, station = built.scenario, built.station
@@ -67,7 +66,7 @@ def record_actuation(build, duration):
         for n, port in ports.items():
             samples[n].append(port.Eval(station_context).copy())
         return EventStatus.Succeeded()
-    simulator = Simulator(built.diagram, context)
+    simulator = built.make_simulator(context)
     simulator.set_monitor(monitor)
     simulator.AdvanceTo(duration)
     # Sampled, the torque read at t_k was applied over the step that ended at t_k; computed
@@ -98,8 +97,7 @@ def profile_table(build, duration):
     scenario = built.scenario
     context = built.create_context()
     profiler = cProfile.Profile()
-    from pydrake.systems.analysis import Simulator
-    simulator = Simulator(built.diagram, context)
+    simulator = built.make_simulator(context)
     simulator.Initialize()
     profiler.enable()
     simulator.AdvanceTo(duration)

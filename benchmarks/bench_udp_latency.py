@@ -18,7 +18,6 @@ from pathlib import Path
 
 import numpy as np
 from common import emit
-from pydrake.systems.analysis import Simulator
 
 from assistive_drake import build_diagram, load_scenario
 from assistive_drake.hmi import pack_packet
@@ -37,7 +36,7 @@ def main():
     source = built.parts["hmi"].systems["hmi"]
     planner = built.parts["planner"]
     context = built.create_context()
-    simulator = Simulator(built.diagram, context)
+    simulator = built.make_simulator(context)
     simulator.set_target_realtime_rate(1.0)
     pc = planner.GetMyContextFromRoot(context)
     speeds = [0.02 * (1 + k % 2) for k in range(args.packets)]  # ±y, alternating size

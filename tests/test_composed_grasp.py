@@ -11,7 +11,6 @@ import pytest
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.parsing import ModelDirectives
 from pydrake.multibody.plant import MultibodyPlantConfig
-from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
@@ -91,7 +90,7 @@ def test_composed_diagram_grasps_and_lifts_the_full_bottle():
     (b,) = plant.GetBodyIndices(station.bottle)
     bottle = plant.get_body(b)
     z0 = bottle.EvalPoseInWorld(plant_context).translation()[2]
-    simulator = Simulator(built.diagram, context)
+    simulator = built.make_simulator(context)
     simulator.Initialize()
     simulator.AdvanceTo(END_S)
     log = built.logs.read(context)

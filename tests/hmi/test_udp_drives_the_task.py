@@ -7,7 +7,6 @@ import struct
 
 import numpy as np
 import pytest
-from pydrake.systems.analysis import Simulator
 
 from assistive_drake import build_diagram, load_scenario
 from assistive_drake.hmi import pack_packet
@@ -30,7 +29,7 @@ def test_a_loopback_client_drives_the_tcp_then_silence_stops_it(task):
     built, source = task
     station, planner = built.station, built.parts["planner"]
     context = built.create_context()
-    simulator = Simulator(built.diagram, context)
+    simulator = built.make_simulator(context)
     simulator.Initialize()
     sc, pc = station.diagram.GetMyContextFromRoot(context), planner.GetMyContextFromRoot(context)
     client = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -92,7 +91,7 @@ def test_a_loopback_client_drives_reach(tmp_path):
     assert "velocity_profile" not in built.parts
     station = built.station
     context = built.create_context()
-    simulator = Simulator(built.diagram, context)
+    simulator = built.make_simulator(context)
     simulator.Initialize()
     sc = station.diagram.GetMyContextFromRoot(context)
     p0 = station.output("arm.X_WT").Eval(sc)[4:].copy()

@@ -22,7 +22,7 @@ def scenario_file(tmp_path, text):
 def start(scenario):
     built = build_diagram(scenario)
     context = built.create_context()
-    simulator = Simulator(built.diagram, context)
+    simulator = built.make_simulator(context)
     simulator.Initialize()
     return built, context, simulator
 

@@ -91,8 +91,9 @@ def test_a_limp_shoulder_mid_carry_ends_braked_with_the_bottle_held(braked):
     assert station.output("arm.fault").Eval(sc)[0] == ACTUATOR_FAILURE
     assert station.output("arm.faulty_joint").Eval(sc)[0] == 1
     np.testing.assert_array_equal(station.output("arm.brake").Eval(sc), np.ones(7))
-    joints = [plant.get_joint(j) for j in plant.GetJointIndices(station.arm)]
-    assert all(j.is_locked(pc) for j in joints)
+    joints = [plant.get_joint(j) for j in plant.GetJointIndices(station.arm)
+              if plant.get_joint(j).num_velocities() == 1]
+    assert len(joints) == 7 and all(j.is_locked(pc) for j in joints)
     # A real lock: the plant's arm joints stand still.
     np.testing.assert_array_equal(plant.GetVelocities(pc, station.arm), np.zeros(7))
     m = built.metrics(initial, context)

@@ -7,7 +7,6 @@ import dataclasses
 
 import numpy as np
 import pytest
-from pydrake.systems.analysis import Simulator
 
 from assistive_drake import build_diagram, load_scenario
 from assistive_drake.safety import (ACTUATOR_FAILURE, HEALTHY, SENSOR_FAILURE,
@@ -30,10 +29,12 @@ def test_ports():
             "external_torque"]
     assert [monitor.get_output_port(i).get_name()
             for i in range(monitor.num_output_ports())] == [
-        "residual", "fuzzy_output", "joint_status", "fault", "faulty_joint", "estimated_state"]
+        "residual", "fuzzy_output", "joint_status", "fault", "faulty_joint", "latched_at",
+        "estimated_state"]
     station = make_station(with_health())
     assert {"arm.fault", "arm.faulty_joint", "arm.joint_status", "arm.health_residual",
-            "arm.fuzzy_output", "arm.encoder_state"} <= set(station.output_names())
+            "arm.fuzzy_output", "arm.encoder_state", "arm.fault_latched_at",
+            "arm.brake"} <= set(station.output_names())
     assert "arm.health_reset" in station.input_names()
 
 
@@ -41,7 +42,7 @@ def run(scenario, duration):
     built = build_diagram(scenario)
     station = built.station
     context = built.create_context()
-    simulator = Simulator(built.diagram, context)
+    simulator = built.make_simulator(context)
     simulator.Initialize()
     sc = station.diagram.GetMyContextFromRoot(context)
     first, peak = None, 0.0
@@ -124,7 +125,7 @@ def test_no_false_alarm_over_a_grasp_and_lift_of_the_full_bottle():
     built = build_diagram(s)
     station, planner = built.station, built.parts["planner"]
     context = built.create_context()
-    simulator = Simulator(built.diagram, context)
+    simulator = built.make_simulator(context)
     simulator.Initialize()
     sc = station.diagram.GetMyContextFromRoot(context)
     for t in np.arange(0.1, 10.0 + 1e-9, 0.1):

@@ -7,7 +7,6 @@ import dataclasses
 
 import numpy as np
 import pytest
-from pydrake.systems.analysis import Simulator
 
 from assistive_drake import build_diagram, load_scenario
 from assistive_drake.hand import GraspState
@@ -28,7 +27,7 @@ def run_to_stop(kind, until):
     station = built.station
     context = built.create_context()
     initial = context.Clone()
-    simulator = Simulator(built.diagram, context)
+    simulator = built.make_simulator(context)
     simulator.Initialize()
     simulator.AdvanceTo(4.0)
     plant = station.plant

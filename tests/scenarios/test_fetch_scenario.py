@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
-from pydrake.systems.analysis import Simulator
 
 from assistive_drake import build_diagram, load_scenario, simulate
 from assistive_drake.hand import GraspState
@@ -91,7 +90,7 @@ def test_a_push_while_the_base_drives_is_detected():
         scenario, recording=dataclasses.replace(scenario.recording, html=False)))
     station = built.station
     context = built.create_context()
-    simulator = Simulator(built.diagram, context)
+    simulator = built.make_simulator(context)
     simulator.Initialize()
     simulator.AdvanceTo(1.6)  # 0.8 s into base_servo
     sc = station.diagram.GetMyMutableContextFromRoot(context)

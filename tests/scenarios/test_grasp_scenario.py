@@ -248,7 +248,7 @@ def test_full_bottle_lift_with_default_thresholds_and_a_push_during_it():
     built = build_diagram(s)
     script = s.script
     context = built.create_context()
-    simulator = Simulator(built.diagram, context)
+    simulator = built.make_simulator(context)
     simulator.Initialize()
     t_push = script.check_time + 0.4  # mid-lift, the payload fully in the model
     simulator.AdvanceTo(t_push)

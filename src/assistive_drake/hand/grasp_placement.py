@@ -17,7 +17,6 @@ import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.solvers import Solve
-from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Context
 
 from ..validation import check_number
@@ -189,7 +188,7 @@ def run_placement(built, placement: GraspPlacement, fill: str = "half",
     ``hand.*`` outputs) and the ground truth there."""
     context = built.create_context()
     set_placement(built, context, placement, fill)
-    simulator = Simulator(built.diagram, context)
+    simulator = built.make_simulator(context)
     simulator.Initialize()
     start = time.perf_counter()
     simulator.AdvanceTo(built.scenario.script.check_time if until is None else until)

@@ -6,7 +6,6 @@ import dataclasses
 import typing
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
 
 from ..analysis.contact_force_meter import ContactForceMeter
 
@@ -101,7 +100,7 @@ def face_contact_trial(case: str, reflexes: bool, slow_zone: bool = True) -> Con
     meter = ContactForceMeter(plant, station.scene_graph, robot,
                               [plant.GetModelInstanceByName("seated_user")])
     context = built.create_context()
-    simulator = Simulator(built.diagram, context)
+    simulator = built.make_simulator(context)
     simulator.Initialize()
     simulator.AdvanceTo(start)
     station_context = station.diagram.GetMyContextFromRoot(context)

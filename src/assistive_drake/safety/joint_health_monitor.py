@@ -113,27 +113,40 @@ class JointHealthMonitor(LeafSystem):
         q̈_m = M(q_m)⁻¹ (τ_cmd + τ_L − C(q_m, q̇_m) q̇_m − g(q_m) − B q̇_m)
         q̇_m ← q̇_m + h q̈_m,   q_m ← q_m + h q̇_m,   r = q_encoder − q_m
 
-    and restarted from the encoders every ``window_s`` while every joint is healthy (the
-    "last trusted state": a fault stops the restarts, so its residual keeps growing). Every
-    ``identify_period`` each joint's inputs — r, the encoder's and the model's rates, the
-    measured motor torque and its deficit |τ_cmd − τ_motor| (both as fractions of the
-    effort limit) — go through the fuzzy rules (:func:`.identify`: triangular/trapezoidal
-    memberships, Mamdani min/max, centroid of the output singletons). A fault seen
-    ``confirm`` times in a row is latched in ``joint_status`` and ``fault``, with
-    ``faulty_joint`` (−1: none); after it the other joints are not judged (the model no
-    longer restarts). Only ``reset`` (> 0.5 at an identification) clears the latch and
-    restarts the model.
+    and restarted from the encoders every ``window_s`` while every joint is healthy and
+    every motor gave the torque it was commanded (the "last trusted state": a fault stops
+    the restarts, so its residual keeps growing). Beside it runs the same model driven by
+    the *measured* torque, kept as its offset δ (δ̈ = M⁻¹(τ_motor − τ_cmd − B δ̇)), so
+    r_meas = r − δ. Every ``identify_period`` each joint's inputs — r, the encoder's and the
+    model's rates, the measured motor torque and its deficit |τ_cmd − τ_motor| (the command
+    of the step the measurement covers; both as fractions of the effort limit), and
+    ``explained`` = |r| − |r_meas| (which torque explains the motion) — go through the fuzzy
+    rules (:func:`.verdict`: trapezoidal memberships, Mamdani min/max; the strongest output
+    is the verdict, the centroid of the singletons the ``fuzzy_output``). The first code of
+    a joint's run of non-healthy identifications, seen ``confirm`` times in a row, is
+    latched in ``joint_status`` and ``fault``, with ``faulty_joint`` (−1: none) and
+    ``latched_at``. When several joints confirm together the one that explains the others
+    is latched: a jumped reading, then a sensor failure (the kernel drives every joint hard
+    on a wrong reading, and their motors then look weak), then the one flagged longest.
+    After it the other joints are not judged (the model no longer restarts). Only ``reset``
+    (> 0.5 at an identification) clears the latch and restarts the model.
+
+    Every step, a reading whose step disagrees with the rate read with it, |q_k − q_k−1 −
+    h q̇_k| > ``jump_rad`` (a frozen value, an offset), marks its joint failed at once: the
+    kernel never controls with it, and the next identification latches a sensor failure.
 
     ``estimated_state`` is what the kernel should control with: the encoders, except that a
-    joint with a latched sensor failure reads the model's q_m, q̇_m — after the latch the
-    model keeps running on the commanded torque, its other joints set to their encoders
-    every step (the arm held "on the remaining joints' model", its safe state for a sensor
-    fault). It is direct feedthrough of ``encoder_state`` only.
+    joint with a jumped reading or a latched sensor failure reads the model's q_m, q̇_m —
+    after the latch the model keeps running on the commanded torque, its other joints set to
+    their encoders every step (the arm held "on the remaining joints' model"). It is direct
+    feedthrough of ``encoder_state`` only.
 
     A frozen encoder stands still while the model follows the torque the controller keeps
     commanding: residual large, encoder rate zero, model rate not (sensor, the report's
-    rule). A limp joint moves (falls) where the model, given the commanded torque, does not,
-    and the motor gives no torque (actuator).
+    rule). A limp or weak motor gives less than commanded and the measured torque explains
+    the joint's motion (actuator); a biased torque sensor reads other than commanded while
+    the commanded torque explains it (sensor). A push moves the joint away from both models
+    while the motor gives what it was commanded (healthy).
 
     Args:
         controller_plant: the arm's controller plant (``make_robot_plant(station,
@@ -160,13 +173,14 @@ class JointHealthMonitor(LeafSystem):
         # [q_m, q̇_m, time since the restart, the load known at the restart, the command
         #  in flight, the measured-torque model's offset δ and its rate, the last residual,
         #  the joints whose reading jumped] (see _slices)
-        self._model = self.DeclareDiscreteState(num_state_variables=8 * n + 1)
+        # Before the first step the model is not a model (t = -1): other systems'
+        # initialization may read estimated_state before this one's has run.
+        self._model = self.DeclareDiscreteState(np.r_[np.zeros(2 * n), -1.0, np.zeros(6 * n)])
         limit = params.fuzzy.memberships.get("torque_deficit", {}).get("L")
         self._deficit_limit = limit[0] if limit else np.inf
         # [residual, y, consecutive count, status] per joint, then [fault, faulty joint,
-        #  time it latched (-1: none)]
-        self._verdict = self.DeclareDiscreteState(
-            np.concatenate([np.zeros(4 * n), [HEALTHY, -1.0, -1.0]]))
+        #  time it latched (-1: none)], then per joint the code that began its streak
+        self._verdict = self.DeclareDiscreteState(self._healthy_verdict())
         for name, size, part in (("residual", n, slice(0, n)),
                                  ("fuzzy_output", n, slice(n, 2 * n)),
                                  ("joint_status", n, slice(3 * n, 4 * n)),
@@ -249,7 +263,7 @@ class JointHealthMonitor(LeafSystem):
         discrete_state.get_mutable_vector(self._model).SetFromVector(model)
 
     def _initialize(self, context, discrete_state):
-        model = np.zeros(8 * self._n + 1)
+        model = np.r_[np.zeros(2 * self._n), -1.0, np.zeros(6 * self._n)]
         discrete_state.get_mutable_vector(self._model).SetFromVector(model)
         self._restart(context, discrete_state)
         # A plant whose outputs are sampled has not sampled them yet (its own
@@ -300,9 +314,11 @@ class JointHealthMonitor(LeafSystem):
         a = np.linalg.solve(mass, commanded + model[M["load"]] - robot.coriolis()
                             - robot.gravity() - robot.joint_damping * v)
         # The same model driven by the measured torque, as its offset δ from this one
-        # (linear in the torque difference; the same mass matrix).
+        # (linear in the torque difference: the same mass matrix, the damping of the offset
+        # rate — a lightly loaded wrist's damping sets its speed within milliseconds).
         measured = robot.Bt.T @ self._motor.Eval(context)
-        dv = model[M["dv"]] + h * np.linalg.solve(mass, measured - model[M["cmd"]])
+        dv = model[M["dv"]] + h * np.linalg.solve(
+            mass, measured - model[M["cmd"]] - robot.joint_damping * model[M["dv"]])
         v = v + h * a
         q = q + h * v
         if not (np.all(np.isfinite(q)) and np.all(np.abs(v) < _MAX_RATE)):
@@ -333,12 +349,16 @@ class JointHealthMonitor(LeafSystem):
         x[idx], x[n + idx] = model[idx], model[n + idx]
         output.SetFromVector(x)
 
+    def _healthy_verdict(self) -> np.ndarray:
+        n = self._n
+        return np.concatenate([np.zeros(4 * n), [HEALTHY, -1.0, -1.0], np.zeros(n)])
+
     def _identify(self, context, discrete_state):
         n, p, M = self._n, self._params, self._slices()
         verdict = context.get_discrete_state(self._verdict).value().copy()
         model = context.get_discrete_state(self._model).value()
         if self._reset.HasValue(context) and self._reset.Eval(context)[0] > 0.5:
-            verdict[:] = np.concatenate([np.zeros(4 * n), [HEALTHY, -1.0, -1.0]])
+            verdict[:] = self._healthy_verdict()
             discrete_state.get_mutable_vector(self._verdict).SetFromVector(verdict)
             reset = discrete_state.get_mutable_vector(self._model).value().copy()
             reset[M["jumped"]] = 0.0
@@ -365,8 +385,17 @@ class JointHealthMonitor(LeafSystem):
             code = SENSOR_FAILURE if jumped[i] else code
             count = verdict[2 * n + i] + 1 if code != HEALTHY else 0.0
             verdict[n + i], verdict[2 * n + i] = y, count
+            # A streak's first code is its verdict: the onset is the cleanest evidence —
+            # afterwards the kernel's reaction to the fault (the torques it piles on, the
+            # other joints it drives) colours the inputs (measured: a limp wrist roll read
+            # actuator at onset, then, 20 ms into the kernel's reaction, sensor).
+            first = 4 * n + 3 + i
+            if count == 1:
+                verdict[first] = code
+            if jumped[i]:
+                verdict[first] = SENSOR_FAILURE
             if jumped[i] or count >= p.confirm:
-                confirmed.append((i, code))
+                confirmed.append((i, int(verdict[first])))
         verdict[:n] = residual
         if confirmed:
             # The fault that explains the others: a reading that jumped, then a failed
