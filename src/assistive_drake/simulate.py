@@ -12,6 +12,7 @@ from pydrake.systems.analysis import Simulator  # noqa: F401  (RunResult's type)
 from tqdm.auto import tqdm
 
 from .allocator import active_allocator
+from .analysis.fault_metrics import fault_metrics
 from .build import BuiltDiagram
 
 __all__ = ["RunResult", "simulate", "write_html", "write_metrics"]
@@ -103,6 +104,9 @@ def simulate(built: BuiltDiagram, duration: float | None = None, *,
         metrics["interrupted"] = True
     if built.metrics is not None:
         metrics.update(built.metrics(initial, context))
+    if built.station.arm is not None:  # every scenario says what broke and what was done
+        for key, value in fault_metrics(built.station, context).items():
+            metrics.setdefault(key, value)
     _log.info("simulated %.3f s in %.3f s wall", metrics["sim_time_s"], wall)
     return RunResult(metrics=metrics, simulator=simulator)
 

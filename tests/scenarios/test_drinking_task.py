@@ -109,7 +109,7 @@ def test_an_object_that_leaves_the_workspace_ends_the_trial_as_a_failure():
     pc = plant.GetMyMutableContextFromRoot(context)
     bottle = plant.GetBodyByName("bottle_link")
     plant.SetFreeBodyPose(pc, bottle, RigidTransform([2.9, 0.0, 0.15]))
-    plant.SetFreeBodySpatialVelocity(bottle, SpatialVelocity([0, 0, 0], [1.0, 0, 0]), pc)
+    plant.SetFreeBodySpatialVelocity(pc, bottle, SpatialVelocity([0, 0, 0], [1.0, 0, 0]))
     initial = context.Clone()
     simulator = built.make_simulator(context)
     simulator.Initialize()

@@ -55,39 +55,45 @@ class FaultRule:
     THEN ``then`` (an output name)."""
     when: typing.Dict[str, typing.List[str]] = dataclasses.field(default_factory=dict)
     then: str = "healthy"
+    why: str = ""
+    """The rule's reason, in words (the report's, or the measurement that asked for it)."""
 
 
 def _default_rules():
     large, moving, changing = ["LN", "LP"], ["N", "P"], ["CN", "CP"]
     # The healthy rules ask for the torque the motor was commanded: with the report's
-    # centroid over 0 / 2 / 4, "healthy" and "actuator" firing together average to 2, a
-    # sensor failure that is not there.
+    # centroid over 0 / 2 / 4, "healthy" and "actuator" firing together average to 2.
     delivered = {"torque_deficit": ["NZ"]}
     return [
-        FaultRule({"residual": ["NZ"], "encoder_rate": changing, **delivered}, "healthy"),
-        FaultRule({"residual": moving, "encoder_rate": changing, **delivered}, "healthy"),
-        # A torque other than commanded, and neither torque explains the motion better yet.
-        FaultRule({"torque_deficit": ["L"], "explained": ["EQ"]}, "healthy"),
-        # A still joint whose reading does not change.
-        FaultRule({"encoder_rate": ["Z"], "model_rate": ["NZ"]}, "healthy"),
-        # Pushed or bumped: the joint moves where the model does not, but its motor gave
-        # the torque commanded — an external torque, not a fault (the limp rule of old
-        # asked only for a small motor torque and took a bump on a wrist, which is commanded
-        # almost nothing, for a lost motor).
+        FaultRule({"residual": ["NZ"], "encoder_rate": changing, **delivered}, "healthy",
+                  "the report's: the residual near zero"),
+        FaultRule({"residual": moving, "encoder_rate": changing, **delivered}, "healthy",
+                  "a model restarted every window drifts a little"),
+        FaultRule({"torque_deficit": ["L"], "explained": ["EQ"]}, "healthy",
+                  "a torque other than commanded, and neither torque explains the motion "
+                  "better yet: no verdict"),
+        FaultRule({"encoder_rate": ["Z"], "model_rate": ["NZ"]}, "healthy",
+                  "a still joint whose reading does not change"),
         FaultRule({"residual": large, "encoder_rate": changing, "torque_deficit": ["NZ"]},
-                  "healthy"),
-        # The encoder is stuck while the model (driven by the commanded torque) moves —
-        # the report's "derivative of the sensor output should be zero" — or far from it.
-        FaultRule({"encoder_rate": ["Z"], "model_rate": moving}, "sensor"),
-        FaultRule({"residual": large, "encoder_rate": ["Z"]}, "sensor"),
-        # The motor gives less than commanded, and the torque it gives explains the motion
-        # (a lost or weak motor). A joint commanded nearly nothing loses nothing.
+                  "healthy",
+                  "pushed or bumped: the joint moves where the model does not, but its motor "
+                  "gave the torque commanded — an external torque (the limp rule of old asked "
+                  "only for a small motor torque and took a bumped wrist, commanded almost "
+                  "nothing, for a lost motor)"),
+        FaultRule({"encoder_rate": ["Z"], "model_rate": moving}, "sensor",
+                  "the report's: the encoder stuck while the model, driven by the commanded "
+                  "torque, moves — the sensor's derivative is zero, the model's is not"),
+        FaultRule({"residual": large, "encoder_rate": ["Z"]}, "sensor",
+                  "the report's: a stuck encoder far from the model"),
         FaultRule({"torque_deficit": ["L"], "explained": ["MEAS"], "encoder_rate": changing},
-                  "actuator"),
-        # The torque sensor reads other than commanded, yet the joint moves as the
-        # commanded torque says (a biased torque sensor).
+                  "actuator",
+                  "the motor gives less than commanded and the torque it gives explains the "
+                  "motion: a lost or weak motor (a joint commanded almost nothing loses "
+                  "almost nothing: unseen)"),
         FaultRule({"torque_deficit": ["L"], "explained": ["CMD"], "encoder_rate": changing},
-                  "sensor"),
+                  "sensor",
+                  "the torque sensor reads other than commanded, yet the joint moves as the "
+                  "commanded torque says: a biased torque sensor"),
     ]
 
 
