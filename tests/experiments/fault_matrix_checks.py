@@ -1,7 +1,10 @@
 """What every case of the fault matrix must show (shared by the per-phase test modules)."""
 
+import pytest
+
 from assistive_drake.experiments.fault_matrix import (TABLE_FORCE_BOUND_N,
-                                                      USER_FORCE_BOUND_N)
+                                                      USER_FORCE_BOUND_N, default_cases,
+                                                      run_matrix)
 
 
 def check_case(row: dict) -> None:
@@ -35,3 +38,20 @@ def check_case(row: dict) -> None:
 
 def case_ids(cases):
     return [f"{c.kind}-j{c.joint}" for c in cases]
+
+
+def matrix_tests(phase: str):
+    """(cases, the module fixture of their rows, the parametrised test) of one phase: each
+    phase's test module runs its cases on one xdist worker (they share prefixes)."""
+    cases = default_cases(phases=(phase,))
+
+    @pytest.fixture(scope="module")
+    def rows():
+        return {(r["kind"], r["joint"]): r for r in run_matrix(cases, progress=False)}
+
+    @pytest.mark.slow
+    @pytest.mark.parametrize("case", cases, ids=case_ids(cases))
+    def test_the_fault_is_named_and_the_safe_state_holds(rows, case):
+        check_case(rows[(case.kind, case.joint)])
+
+    return cases, rows, test_the_fault_is_named_and_the_safe_state_holds

@@ -4,22 +4,11 @@ inside the walls, the force on the table and the user stays bounded."""
 
 import pytest
 
-from assistive_drake.experiments.fault_matrix import default_cases, run_case, run_matrix
+from assistive_drake.experiments.fault_matrix import run_case
 
-from .fault_matrix_checks import case_ids, check_case
+from .fault_matrix_checks import matrix_tests
 
-CASES = default_cases(phases=("reach",))
-
-
-@pytest.fixture(scope="module")
-def rows():
-    return {(r["kind"], r["joint"]): r for r in run_matrix(CASES, progress=False)}
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("case", CASES, ids=case_ids(CASES))
-def test_the_fault_is_named_and_the_safe_state_holds(rows, case):
-    check_case(rows[(case.kind, case.joint)])
+CASES, rows, test_the_fault_is_named_and_the_safe_state_holds = matrix_tests("reach")
 
 
 @pytest.mark.slow

@@ -148,10 +148,9 @@ def _mu(x: float, abcd) -> float:
     return 1.0
 
 
-def strengths(params: FuzzyFaultParams, inputs: dict) -> dict:
-    """Each output's firing strength: the max over its rules of w = min over a rule's
-    inputs of the max membership of its sets (Mamdani)."""
-    out = dict.fromkeys(params.outputs, 0.0)
+def _firing(params: FuzzyFaultParams, inputs: dict):
+    """(rule, w) for each rule that fires: w = min over its inputs of the max membership
+    of its sets (Mamdani)."""
     memberships = params.memberships
     for rule in params.rules:
         w = 1.0
@@ -161,26 +160,25 @@ def strengths(params: FuzzyFaultParams, inputs: dict) -> dict:
             if w == 0.0:
                 break
         if w > 0.0:
-            out[rule.then] = max(out[rule.then], w)
+            yield rule, w
+
+
+def strengths(params: FuzzyFaultParams, inputs: dict) -> dict:
+    """Each output's firing strength: the max of its rules' w (Mamdani)."""
+    out = dict.fromkeys(params.outputs, 0.0)
+    for rule, w in _firing(params, inputs):
+        out[rule.then] = max(out[rule.then], w)
     return out
 
 
 def identify(params: FuzzyFaultParams, inputs: dict) -> float:
-    """The centroid Σ wᵢ yᵢ / Σ wᵢ of the output singletons, each rule firing with
-    w = min over its inputs of the max membership of its sets (Mamdani; for singleton
-    outputs the centroid of the clipped sets). No rule firing: the healthy output."""
+    """The centroid Σ wᵢ yᵢ / Σ wᵢ of the output singletons, each rule firing with its w
+    (Mamdani; for singleton outputs the centroid of the clipped sets). No rule firing: the
+    healthy output."""
     total = weight = 0.0
-    memberships = params.memberships
-    for rule in params.rules:
-        w = 1.0
-        for name, labels in rule.when.items():
-            x = inputs[name]
-            w = min(w, max(_mu(x, memberships[name][label]) for label in labels))
-            if w == 0.0:
-                break
-        if w > 0.0:
-            total += w * params.outputs[rule.then]
-            weight += w
+    for rule, w in _firing(params, inputs):
+        total += w * params.outputs[rule.then]
+        weight += w
     return total / weight if weight > 0 else params.outputs.get("healthy", 0.0)
 
 
