@@ -191,3 +191,27 @@ def test_other_failures_and_ctrl_c_outside_live_runs_propagate(scene, live, erro
     built = dataclasses.replace(build_diagram(scene), done=_raising_done(error))
     with pytest.raises(raised):
         simulate(built, 1.0, progress=False, record=False, live=live, target_realtime_rate=0.0)
+
+
+def test_a_body_that_falls_out_of_the_world_ends_the_run_with_its_reason():
+    """Nothing falls forever: the grasp scene's bottle started 2 m below the floor ends the
+    run at its first chunk, the metrics say why, and success is false."""
+    from pydrake.math import RigidTransform
+    from assistive_drake.scenario import load_scenario
+    s = load_scenario("grasp")
+    s = dataclasses.replace(s, recording=dataclasses.replace(s.recording, html=False))
+    built = build_diagram(s)
+    make = built.create_context
+
+    def below_the_floor():
+        context = make()
+        plant = built.station.plant
+        plant.SetFreeBodyPose(plant.GetMyMutableContextFromRoot(context),
+                              plant.GetBodyByName("bottle_link"), RigidTransform([0, 0, -2.0]))
+        return context
+
+    built.create_context = below_the_floor
+    m = simulate(built, 2.0, progress=False).metrics
+    assert m["sim_time_s"] < 0.05
+    assert "bottle_link fell out of the world" in m["end_reason"]
+    assert m.get("success", False) is False

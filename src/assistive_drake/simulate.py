@@ -82,11 +82,15 @@ def simulate(built: BuiltDiagram, duration: float | None = None, *,
                         bar.set_postfix_str(text, refresh=False)
                 if built.done is not None and built.done(context):
                     break
+                fallen = _fallen(built, context)
+                if fallen:
+                    break
         except BaseException as error:  # re-raised unless it is Ctrl-C in a live run
             if not (live and _is_interrupt(error)):
                 raise
             interrupted = True
     wall = time.perf_counter() - start
+    fallen = _fallen(built, context)
     if visualizer is not None:
         visualizer.StopRecording()
         visualizer.PublishRecording()
@@ -104,11 +108,36 @@ def simulate(built: BuiltDiagram, duration: float | None = None, *,
         metrics["interrupted"] = True
     if built.metrics is not None:
         metrics.update(built.metrics(initial, context))
+    if fallen:
+        metrics["end_reason"] = fallen
+        if "success" in metrics:
+            metrics["success"] = False
     if built.station.arm is not None:  # every scenario says what broke and what was done
         for key, value in fault_metrics(built.station, context).items():
             metrics.setdefault(key, value)
     _log.info("simulated %.3f s in %.3f s wall", metrics["sim_time_s"], wall)
     return RunResult(metrics=metrics, simulator=simulator)
+
+
+KILL_PLANE_Z = -1.0
+"""m: a free body below this has fallen out of the world (every scene's floor is at z = 0):
+the run ends there, with its reason, rather than simulate a fall forever."""
+
+
+def _fallen(built: BuiltDiagram, context) -> str | None:
+    """Why the run must end because a free body left the world, or None."""
+    plant = built.station.plant
+    pc = plant.GetMyContextFromRoot(context)
+    for j in plant.GetJointIndices():
+        joint = plant.get_joint(j)
+        if joint.num_velocities() != 6:  # a free body's joint (the scenes declare them)
+            continue
+        body = joint.child_body()
+        z = body.EvalPoseInWorld(pc).translation()[2]
+        if z < KILL_PLANE_Z:
+            return (f"{body.name()} fell out of the world (z = {z:.2f} m, below the kill plane "
+                    f"at {KILL_PLANE_Z} m)")
+    return None
 
 
 def _is_interrupt(error: BaseException) -> bool:
