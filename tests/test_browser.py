@@ -2,7 +2,7 @@
 exist; the replay is self-contained), opens (a) ``replay.html`` of a short run, (b) the
 ``--live`` URL during a run. Each screenshot must show the scene — the arm's orange in the
 region where the camera sees it, not a blank or an error page — and the replay's DOM must
-have the animation controls. Without Chromium the tests fail with that reason (``.ci/run``
+have the animation controls. Without Chromium the tests fail with that reason (``tools/test.sh``
 installs it); they never skip."""
 
 import shutil
@@ -22,7 +22,7 @@ def chromium() -> str:
         path = shutil.which(name)
         if path:
             return path
-    pytest.fail("Chromium is not installed (apt-get install chromium; .ci/run installs it)")
+    pytest.fail("Chromium is not installed (apt-get install chromium; bash tools/test.sh installs it)")
 
 
 def browse(url: str, tmp_path, *args) -> subprocess.CompletedProcess:

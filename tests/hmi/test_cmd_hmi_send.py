@@ -90,7 +90,6 @@ def test_keyboard_mode_on_a_real_terminal():
     import pty
     import socket
     import subprocess
-    import time
 
     from assistive_drake.hmi import parse_packet
 
@@ -103,14 +102,27 @@ def test_keyboard_mode_on_a_real_terminal():
          str(rx.getsockname()[1]), "--rate", "100", "--speed", "0.05", "--duration", "20"],
         stdin=slave, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     os.close(slave)
+    packets = []
+
+    def until(seen, what):
+        """Reads packets until ``seen(packet)``: each key waits for its effect, not for a
+        fixed time (a loaded machine may take seconds for a 10 ms send period)."""
+        while True:
+            try:
+                packets.append(parse_packet(rx.recv(64))[0])
+            except socket.timeout:
+                raise AssertionError(f"no packet {what} within 60 s") from None
+            if packets[-1] is not None and seen(packets[-1]):
+                return
+
     try:
-        packets = [parse_packet(rx.recv(64))[0]]          # it is running
+        until(lambda p: True, "at all")                   # it is running
         os.write(master, b"w")
-        time.sleep(0.2)
+        until(lambda p: p[2][0] == 0.05, "moving +x after 'w'")
         os.write(master, b" ")
-        time.sleep(0.2)
+        until(lambda p: p[3] == 1, "triggering after the space bar")
         os.write(master, b"q")
-        assert proc.wait(timeout=30) == 0
+        assert proc.wait(timeout=60) == 0
         rx.settimeout(0.5)
         while True:
             try:
