@@ -77,21 +77,26 @@ def test_hmi_packet_loss_uses_the_last_packet_then_stops_the_arm(tmp_path):
     assert lost == 50 and 30 <= stale <= 40
 
 
-def test_partial_packet_loss_is_seeded_and_counted(tmp_path):
+def loss_counts(link, seconds=10.0):
+    context = link.CreateDefaultContext()
+    link.get_input_port_velocity().FixValue(context, [0.1, 0.0])
+    link.get_input_port_trigger().FixValue(context, [0.0])
+    Simulator(link, context).AdvanceTo(seconds)
+    return link.get_output_port_link_stats().Eval(context).copy()
+
+
+def test_partial_packet_loss_is_seeded_and_the_same_system_loses_the_same_packets_twice():
     from assistive_drake.safety import FaultConfig, HmiLinkFaults
-    counts = []
-    for _ in range(2):
-        link = HmiLinkFaults([FaultConfig("hmi_loss", at=0.0, value=0.3)], 2, 0.02, seed=4)
-        context = link.CreateDefaultContext()
-        link.get_input_port_velocity().FixValue(context, [0.1, 0.0])
-        link.get_input_port_trigger().FixValue(context, [0.0])
-        simulator = Simulator(link, context)
-        simulator.AdvanceTo(10.0)
-        counts.append(link.get_output_port_link_stats().Eval(context).copy())
-    np.testing.assert_array_equal(counts[0], counts[1])
-    assert 0.25 * 501 < counts[0][0] < 0.35 * 501   # 30 % of 501 packets
+    # One system simulated twice: with its generator on the object (as before) it lost 50
+    # and then 44 packets; keyed by (seed, packet number) the losses repeat.
+    link = HmiLinkFaults([FaultConfig("hmi_loss", at=0.0, value=0.3)], 2, 0.02, seed=4)
+    first, second = loss_counts(link), loss_counts(link)
+    np.testing.assert_array_equal(first, second)
+    assert 0.25 * 501 < first[0] < 0.35 * 501   # 30 % of 501 packets
     # 0.3⁴ of the 0.25 s gaps (13 packets in a row) practically never happen: never stale.
-    assert counts[0][1] == 0
+    assert first[1] == 0
+    other = HmiLinkFaults([FaultConfig("hmi_loss", at=0.0, value=0.3)], 2, 0.02, seed=5)
+    assert loss_counts(other)[0] != first[0]   # another seed, other packets
 
 
 @pytest.mark.slow

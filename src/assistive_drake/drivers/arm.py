@@ -98,7 +98,8 @@ def add_arm_driver(builder: DiagramBuilder, station, config: ArmDriver) -> Drive
             safety.connect(builder, ports, applied)
             station.step_hooks.append(_brake_hook(station))
     else:
-        if station.scenario.faults or station.scenario.health is not None:
+        if any(f.has_joint for f in station.scenario.faults) or \
+                station.scenario.health is not None:
             raise ScenarioError(f"{where}: faults, health: the arm's faults and its health "
                                 f"monitor need drivers.arm.kernel (this arm is held)")
         n = robot.num_positions()

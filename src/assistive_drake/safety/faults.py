@@ -11,6 +11,7 @@ from pydrake.common.value import AbstractValue, Value
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import ImageRgba8U
 
+from ..noise import draws_at
 from ..validation import ScenarioError, check_choice, check_number
 
 __all__ = ["ActuatorFaults", "CameraBlackout", "EncoderFaults", "FAULT_KINDS", "FaultConfig",
@@ -297,8 +298,9 @@ class HmiLinkFaults(LeafSystem):
         - link_stats
 
     Every ``period`` the HMI sends one packet (its velocity and trigger). While an
-    ``hmi_loss`` is active each is lost with probability ``value`` (default 1: all;
-    a seeded generator). The planner gets the last packet that came through while it is
+    ``hmi_loss`` is active each is lost with probability ``value`` (default 1: all), a
+    draw keyed by (seed, packet number): the same diagram simulated twice loses the same
+    packets. The planner gets the last packet that came through while it is
     at most ``timeout_s`` old, and after that zero velocity, no trigger and ``stale`` 1
     (the receiver's rule: a stale link stops the arm). ``link_stats``: [packets lost,
     periods stale].
@@ -308,7 +310,7 @@ class HmiLinkFaults(LeafSystem):
         super().__init__()
         self._faults = [f for f in faults if f.kind == "hmi_loss"]
         self._timeout = min(f.timeout_s for f in self._faults) if self._faults else 0.25
-        self._dims, self._rng = dims, np.random.default_rng(seed)
+        self._dims, self._seed, self._period = dims, int(seed), float(period)
         self._velocity = self.DeclareVectorInputPort(name="velocity", size=dims)
         self._trigger = self.DeclareVectorInputPort(name="trigger", size=1)
         # [last velocity (dims), last trigger, time of the last packet, stale now,
@@ -348,8 +350,9 @@ class HmiLinkFaults(LeafSystem):
     def _receive(self, context, discrete_state):
         d, t = self._dims, context.get_time()
         x = context.get_discrete_state(self._x).value().copy()
-        if any(f.active(t) and self._rng.random() < (1.0 if f.value is None else f.value)
-               for f in self._faults):
+        packet = int(round(t / self._period))
+        if any(f.active(t) and draws_at(self._seed, packet).random()
+               < (1.0 if f.value is None else f.value) for f in self._faults):
             x[d + 3] += 1
         else:
             x[:d], x[d], x[d + 1] = self._velocity.Eval(context), \
