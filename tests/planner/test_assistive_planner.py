@@ -694,13 +694,18 @@ def test_an_added_skill_runs_without_code_changes(tmp_path):
 def test_a_fault_mid_lift_stops_the_arm_and_keeps_the_grasp(code, kind):
     run = Run(fault=[0.0], reset=[0.0])
     to_lift(run)
-    hand, payload = run.out("hand_command"), run.out("payload_kg")
+    hand = run.out("hand_command")
     run.step(1, fault=[code])
+    healthy = Run(fault=[0.0], reset=[0.0])  # the same lift without the fault
+    to_lift(healthy)
+    healthy.step(1)
     assert run.mode == "SAFE_STOP" and run.last.cause == f"sensor: {kind}"
     assert (run.last.source, run.last.target) == ("lift", "SAFE_STOP")
     np.testing.assert_array_equal(run.out("V_WT_commanded"), np.zeros(6))
     np.testing.assert_array_equal(run.out("hand_command"), hand)  # still grasping
-    assert run.out("payload_kg")[0] == pytest.approx(payload[0], abs=0.2)
+    # The object stays in the hand: its load keeps being taken up as in the healthy lift.
+    assert run.out("payload_kg")[0] == pytest.approx(healthy.out("payload_kg")[0], abs=1e-9)
+    assert run.out("payload_kg")[0] > 0.0
     assert run.out("suggestion")[0] == -2.0 and run.out("release_block")[0] == 0.0
     # The fault going away, triggers, hostile velocities: it stays stopped.
     run.step(5, fault=[0.0])

@@ -10,7 +10,7 @@ import pytest
 from assistive_drake import load_scenario
 from assistive_drake.cli import main
 from assistive_drake.safety import ActuatorFaults, EncoderFaults, FaultConfig, check_faults
-from assistive_drake.safety.faults import CameraBlackout, HmiLinkFaults, TorqueSensorFaults
+from assistive_drake.safety import CameraBlackout, HmiLinkFaults, TorqueSensorFaults
 from assistive_drake.station import make_station
 from assistive_drake.validation import ScenarioError
 
@@ -161,3 +161,24 @@ def test_a_malformed_faults_file_exits_2(tmp_path, capsys):
                  "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "faults[0].at: expected" in err[0]
+
+
+def test_faults_are_a_context_parameter_another_context_may_set():
+    """The fault matrix runs other faults of a family on one diagram: set_faults changes
+    what one context applies, the constructor's faults stay the default of the others."""
+    system = ActuatorFaults([FaultConfig("actuator_limp", joint=0, at=1.0)], 3)
+    u = np.array([2.0, -3.0, 4.0])
+    context = system.CreateDefaultContext()
+    system.set_faults(context, [FaultConfig("torque_loss", joint=2, at=1.0, value=0.5),
+                                FaultConfig("encoder_offset", joint=1, at=0.0, value=0.1)])
+    assert [f.kind for f in system.faults(context)] == ["torque_loss"]  # its kinds only
+    context.SetTime(1.5)
+    system.get_input_port_commanded().FixValue(context, u)
+    np.testing.assert_allclose(system.get_output_port_applied().Eval(context), [2.0, -3.0, 2.0])
+    np.testing.assert_allclose(_eval(system, "applied", u, 1.5), [0.0, -3.0, 4.0])
+    encoders = EncoderFaults([FaultConfig("encoder_offset", joint=0, at=1.0, value=0.1)], 2,
+                             0.001)
+    with pytest.raises(ValueError, match="built for 1 encoder faults, got 2"):
+        encoders.set_faults(encoders.CreateDefaultContext(), [
+            FaultConfig("encoder_offset", joint=0, at=1.0, value=0.1),
+            FaultConfig("encoder_freeze", joint=1, at=1.0)])

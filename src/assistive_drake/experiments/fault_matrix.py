@@ -24,8 +24,8 @@ from ..analysis.contact_force_meter import ContactForceMeter
 from ..build import build_diagram
 from ..control.virtual_environment import walls_from_params
 from ..hmi_config import HmiConfig, IdealHmi
-from ..safety import (ACTUATOR_FAILURE, SENSOR_FAILURE, FaultConfig, JointHealthParams)
-from ..safety.faults import SYSTEM_OF_KIND
+from ..safety import (ACTUATOR_FAILURE, SENSOR_FAILURE, SYSTEM_OF_KIND, FaultConfig,
+                      JointHealthParams)
 from ..scenario import load_scenario
 
 __all__ = ["EXPECTED_VERDICT", "FaultCase", "PHASES", "TABLE_FORCE_BOUND_N",
