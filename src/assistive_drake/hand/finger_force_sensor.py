@@ -9,6 +9,7 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import LeafSystem
 
+from ..noise import draws_at
 from ..validation import check_number
 
 __all__ = ["FingerForceSensor", "FingerForceSensorParams"]
@@ -125,7 +126,7 @@ class FingerForceSensor(LeafSystem):
             return 0.0
         block, i = divmod(int(k), _BLOCK)
         if self._block[0] != block:
-            rng = np.random.Generator(np.random.Philox(key=self._seed, counter=block))
+            rng = draws_at(self._seed, block)
             self._block = (block, rng.standard_normal(_BLOCK))
         return float(self._params.noise_std_N * self._block[1][i])
 

@@ -9,6 +9,7 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from ..noise import draws_at
 from ..validation import check_number
 
 __all__ = ["FingerTorqueSensor", "FingerTorqueSensor_", "FingerTorqueSensorParams", "noise_block"]
@@ -123,6 +124,6 @@ FingerTorqueSensor = FingerTorqueSensor_[None]
 def noise_block(seed: int, block: int, num_joints: int) -> np.ndarray:
     """Unit white noise of samples ``block·B … block·B + B − 1`` (B = 1024), one row per
     sample: ``Generator(Philox(key=seed, counter=block)).standard_normal((B, n))``."""
-    rng = np.random.Generator(np.random.Philox(key=int(seed), counter=int(block)))
+    rng = draws_at(seed, block)
     return rng.standard_normal((_BLOCK, int(num_joints)))
 

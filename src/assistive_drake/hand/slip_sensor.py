@@ -13,6 +13,7 @@ from pydrake.multibody.math import SpatialVelocity
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import LeafSystem
 
+from ..noise import draws_at
 from ..validation import ScenarioError, check_number
 
 __all__ = ["SlipSensor", "SlipSensorParams"]
@@ -198,7 +199,7 @@ class SlipSensor(LeafSystem):
             return 0.0, 1.0
         block, i = divmod(int(k), _BLOCK)
         if self._block[0] != block:
-            rng = np.random.Generator(np.random.Philox(key=self._seed, counter=block))
+            rng = draws_at(self._seed, block)
             self._block = (block, rng.standard_normal(_BLOCK), rng.random(_BLOCK))
         return p.noise_std * self._block[1][i], self._block[2][i]
 
