@@ -14,6 +14,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem, NumericParameterI
 
 from ..hand.friction_cone_grasp_check import GraspState
 from ..hand.hand_driver import HandMode
+from ..safety.fuzzy_fault_identifier import ACTUATOR_FAILURE, SENSOR_FAILURE
 from ..validation import ScenarioError, check_number
 from .skills import FREE, Skill, SkillLibrary
 
@@ -516,7 +517,8 @@ class AssistivePlanner(LeafSystem):
             if reset and x[S["reset"]] < 0.5 and fault == 0:
                 change = (-1, "user: reset")
         elif fault != 0:
-            kind = {2: "sensor failure", 4: "actuator failure"}.get(int(fault), "fault")
+            kind = {SENSOR_FAILURE: "sensor failure",
+                    ACTUATOR_FAILURE: "actuator failure"}.get(int(fault), "fault")
             change = (self._safe, f"sensor: {kind}")
         elif mode < 2:
             if self._free_velocity(context) is None:
