@@ -5,6 +5,8 @@ from __future__ import annotations
 import dataclasses
 import json
 import logging
+import signal
+import threading
 import time
 from pathlib import Path
 
@@ -63,7 +65,8 @@ def simulate(built: BuiltDiagram, duration: float | None = None, *,
     simulator.ResetStatistics()  # the realtime pacing counts from here, not Initialize()
     start = time.perf_counter()
     interrupted = False
-    with tqdm(total=duration, unit="sim s", disable=not progress,
+    stop = _CtrlC(live)
+    with stop, tqdm(total=duration, unit="sim s", disable=not progress,
               bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} sim s [{elapsed}<{remaining}]",
               desc=scenario.name) as bar:
         t = 0.0
@@ -84,6 +87,9 @@ def simulate(built: BuiltDiagram, duration: float | None = None, *,
                     break
                 fallen = _fallen(built, context)
                 if fallen:
+                    break
+                if stop.pressed:
+                    interrupted = True
                     break
         except BaseException as error:  # re-raised unless it is Ctrl-C in a live run
             if not (live and _is_interrupt(error)):
@@ -117,6 +123,30 @@ def simulate(built: BuiltDiagram, duration: float | None = None, *,
             metrics.setdefault(key, value)
     _log.info("simulated %.3f s in %.3f s wall", metrics["sim_time_s"], wall)
     return RunResult(metrics=metrics, simulator=simulator)
+
+
+class _CtrlC:
+    """In a live run on the main thread, Ctrl-C only sets ``pressed`` (the loop ends between
+    chunks): a KeyboardInterrupt raised inside a step can come out of pybind11 as an
+    unrelated TypeError ("incompatible function arguments") or out of numba as a
+    SystemError, with nothing chaining it to the interrupt. Elsewhere, nothing changes."""
+
+    def __init__(self, live: bool):
+        self.pressed = False
+        self._active = live and threading.current_thread() is threading.main_thread()
+        self._previous = None
+
+    def _press(self, signum, frame) -> None:
+        self.pressed = True
+
+    def __enter__(self):
+        if self._active:
+            self._previous = signal.signal(signal.SIGINT, self._press)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._active:
+            signal.signal(signal.SIGINT, self._previous)
 
 
 KILL_PLANE_Z = -1.0
