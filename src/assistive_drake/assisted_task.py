@@ -24,8 +24,8 @@ from .parts import (BuiltDiagram, add_face_tracker, add_hmi, add_hmi_link_faults
                     finish)
 from .perception.frame_position import FramePosition
 from .perception.stereo_face_tracker import FaceTrackerConfig
-from .planner import (AssistivePlanner, ParticipantTask, PlannerParams, SubGoal,
-                       load_library)
+from .hmi import ParticipantTask, SubGoal
+from .planner import AssistivePlanner, PlannerParams, load_library
 from .scenario import BOTTLE_FILL_MASS_KG, Scenario, ScenarioError
 from .station import add_station
 from .validation import check_number

@@ -1,4 +1,5 @@
-"""Human–machine interfaces: the simulated participant, decoders, input devices.
+"""Human–machine interfaces: the simulated participant (its intent and its task knowledge),
+decoders, input devices.
 
 Every source here has the same two outputs, ``velocity`` (2 or 3, m/s, world frame) and
 ``trigger`` (1.0 for the bin in which a trigger fires), so the planner can take any of them:
@@ -21,6 +22,9 @@ from .kalman_model import (KalmanDecoderParams, decode_counts, fit_kalman,
 from .kalman_velocity_decoder import KalmanVelocityDecoder, KalmanVelocityDecoder_
 from .neural_population import NeuralPopulation, NeuralPopulationParams
 from .participant_intent import ParticipantIntent, ParticipantParams
+from .participant_task import (DRINKING_SUBGOALS, MANUAL_DRINKING_SUBGOALS,
+                               MANUAL_PICK_PLACE_SUBGOALS, PICK_PLACE_SUBGOALS, ParticipantTask,
+                               SubGoal)
 from .scripted_hmi_source import ScriptedHmiSource
 from .simulated_participant import SimulatedParticipant, SimulatedParticipantParams
 from .switch_hmi_source import SwitchCommand, SwitchHmiSource, SwitchParams
@@ -35,7 +39,8 @@ __all__ = [
     "KalmanDecoderParams", "KalmanVelocityDecoder",
     "KalmanVelocityDecoder_", "NeuralPopulation", "NeuralPopulationParams",
     "OpenLoopCenterOut", "OpenLoopParams", "OpenLoopSchedule", "ParticipantIntent",
-    "ParticipantParams", "ScriptedHmiSource", "SessionLog", "SimulatedParticipant",
+    "ParticipantParams", "ParticipantTask", "SubGoal", "DRINKING_SUBGOALS",
+    "MANUAL_DRINKING_SUBGOALS", "MANUAL_PICK_PLACE_SUBGOALS", "PICK_PLACE_SUBGOALS", "ScriptedHmiSource", "SessionLog", "SimulatedParticipant",
     "SimulatedParticipantParams", "SwitchCommand", "SwitchHmiSource", "SwitchParams",
     "TriggerClassifier", "TriggerModel", "TriggerParams", "UdpHmiParams", "UdpHmiSource",
     "VoiceCommand", "axis_correlations", "calibrate", "decode_counts", "evaluate",

@@ -14,7 +14,7 @@ import dataclasses
 from pydrake.geometry import Meshcat
 
 from ..parts import BuiltDiagram
-from ..planner import DRINKING_SUBGOALS, MANUAL_DRINKING_SUBGOALS
+from ..hmi import DRINKING_SUBGOALS, MANUAL_DRINKING_SUBGOALS
 from ..assisted_task import (AssistedTaskScenario, add_arguments, apply_arguments, build_task,
                              check as _check)
 

@@ -11,7 +11,7 @@ import dataclasses
 from pydrake.geometry import Meshcat
 
 from ..parts import BuiltDiagram
-from ..planner import PICK_PLACE_SUBGOALS, MANUAL_PICK_PLACE_SUBGOALS
+from ..hmi import PICK_PLACE_SUBGOALS, MANUAL_PICK_PLACE_SUBGOALS
 from ..assisted_task import (AssistedTaskScenario, add_arguments, apply_arguments, build_task,
                              check as _check)
 

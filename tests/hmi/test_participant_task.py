@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from assistive_drake.planner import (DRINKING_SUBGOALS, MANUAL_DRINKING_SUBGOALS,
+from assistive_drake.hmi import (DRINKING_SUBGOALS, MANUAL_DRINKING_SUBGOALS,
                                      ParticipantTask, SubGoal)
 from assistive_drake.validation import ScenarioError
 
