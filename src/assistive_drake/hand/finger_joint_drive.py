@@ -81,7 +81,7 @@ def FingerJointDrive_(T):
             tc = params.time_constant
             self._alpha = 1.0 if tc == 0 else 1.0 - np.exp(-params.period / tc)
             self._command = self.DeclareVectorInputPort(name="commanded_torque", size=n)
-            state = self.DeclareDiscreteState(initial)
+            state = self.DeclareDiscreteState(vector=initial)
             self.DeclarePeriodicDiscreteUpdateEvent(
                 period_sec=params.period, offset_sec=0.0, update=self._update)
             self._actuation = self.DeclareStateOutputPort(name="actuation", state_index=state)

@@ -148,7 +148,7 @@ def FingerPdCascade_(T):
             self._tau_measured = self.DeclareVectorInputPort(name="measured_torque", size=n)
             # One state group (Linearize needs that): [τ_fm, τ_f(k−1), τ_fd].
             self._group = self.DeclareDiscreteState(
-                np.concatenate([(1.0 + self._k_t) * rest, np.zeros(n), rest]))
+                vector=np.concatenate([(1.0 + self._k_t) * rest, np.zeros(n), rest]))
             self.DeclarePeriodicDiscreteUpdateEvent(
                 period_sec=self._h, offset_sec=0.0, update=self._update)
             self._command = self.DeclareVectorOutputPort(

@@ -60,7 +60,7 @@ class JointBrakes(LeafSystem):
         self._state = self.DeclareVectorInputPort(name="state", size=2 * n_joints)
         self._period = period
         # [time of the latch (-1: none), engaged, time engaged (-1: not)]
-        self._x = self.DeclareDiscreteState(np.array([-1.0, 0.0, -1.0]))
+        self._x = self.DeclareDiscreteState(vector=np.array([-1.0, 0.0, -1.0]))
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period, offset_sec=0.0,
                                                 update=self._update)
         self.DeclareVectorOutputPort(

@@ -175,12 +175,13 @@ class JointHealthMonitor(LeafSystem):
         #  the joints whose reading jumped] (see _slices)
         # Before the first step the model is not a model (t = -1): other systems'
         # initialization may read estimated_state before this one's has run.
-        self._model = self.DeclareDiscreteState(np.r_[np.zeros(2 * n), -1.0, np.zeros(6 * n)])
+        self._model = self.DeclareDiscreteState(
+            vector=np.r_[np.zeros(2 * n), -1.0, np.zeros(6 * n)])
         limit = params.fuzzy.memberships.get("torque_deficit", {}).get("L")
         self._deficit_limit = limit[0] if limit else np.inf
         # [residual, y, consecutive count, status] per joint, then [fault, faulty joint,
         #  time it latched (-1: none)], then per joint the code that began its streak
-        self._verdict = self.DeclareDiscreteState(self._healthy_verdict())
+        self._verdict = self.DeclareDiscreteState(vector=self._healthy_verdict())
         for name, size, part in (("residual", n, slice(0, n)),
                                  ("fuzzy_output", n, slice(n, 2 * n)),
                                  ("joint_status", n, slice(3 * n, 4 * n)),

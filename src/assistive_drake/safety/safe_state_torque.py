@@ -70,7 +70,7 @@ class SafeStateTorque(LeafSystem):
         self._fault = self.DeclareVectorInputPort(name="fault", size=1)
         self._joint = self.DeclareVectorInputPort(name="faulty_joint", size=1)
         self._payload = self.DeclareVectorInputPort(name="payload_kg", size=1)
-        self._posture = self.DeclareDiscreteState(n)
+        self._posture = self.DeclareDiscreteState(num_state_variables=n)
         self.DeclareInitializationDiscreteUpdateEvent(update=self._sample)
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period, offset_sec=0.0,
                                                 update=self._sample)
