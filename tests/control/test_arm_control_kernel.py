@@ -14,7 +14,7 @@ from assistive_drake.control import (ArmControlKernel, ArmControlKernel_,
                                      ArmControlKernelParams, DesiredPoseIntegratorParams,
                                      MomentumObserverParams)
 from assistive_drake.control import kernel_jit
-from assistive_drake.control.robot_model import pose_vector
+from assistive_drake.pose import pose_vector
 from assistive_drake.typed_yaml import replace_nested
 
 from kernel_fixtures import (REST_Q, FusedKernel, ModularKernel, kernel_rig,

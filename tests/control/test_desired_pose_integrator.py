@@ -8,7 +8,7 @@ from pydrake.systems.primitives import Linearize
 
 from assistive_drake.control import (DesiredPoseIntegrator, DesiredPoseIntegrator_,
                                      DesiredPoseIntegratorParams)
-from assistive_drake.control.robot_model import pose_from_vector, pose_vector
+from assistive_drake.pose import pose_from_vector, pose_vector
 from assistive_drake.validation import ScenarioError
 
 X0 = RigidTransform(RollPitchYaw(0.3, -0.2, 1.0), [0.1, -0.2, 0.9])

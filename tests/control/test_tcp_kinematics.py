@@ -4,7 +4,7 @@ import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
 
 from assistive_drake.control import TcpKinematics, TcpKinematics_
-from assistive_drake.control.robot_model import pose_from_vector
+from assistive_drake.pose import pose_from_vector
 
 from kernel_fixtures import REST_Q, robot_plant
 

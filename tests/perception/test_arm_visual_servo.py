@@ -12,20 +12,17 @@ from pydrake.systems.primitives import Linearize
 from assistive_drake.control.robot_model import quaternion_exp, quaternion_multiply
 from assistive_drake.perception import ArmServoParams, ArmVisualServo, ArmVisualServo_
 from assistive_drake.perception.arm_visual_servo import hand_error
+from assistive_drake.pose import pose_vector
 
 PARAMS = ArmServoParams(gain=1.0, max_speed=10.0, max_angular_speed=10.0)
-
-
-def vec(X: RigidTransform) -> np.ndarray:
-    return np.r_[X.rotation().ToQuaternion().wxyz(), X.translation()]
 
 
 def law(X, X_goal, params=PARAMS):
     servo = ArmVisualServo(params)
     context = servo.CreateDefaultContext()
-    servo.get_input_port_X_WT().FixValue(context, X if np.ndim(X) else vec(X))
+    servo.get_input_port_X_WT().FixValue(context, X if np.ndim(X) else pose_vector(X))
     servo.get_input_port_X_WT_goal().FixValue(context, X_goal if np.ndim(X_goal)
-                                              else vec(X_goal))
+                                              else pose_vector(X_goal))
     return (servo.get_output_port_V_WT_commanded().Eval(context),
             servo.get_output_port_done().Eval(context)[0],
             servo.get_output_port_error().Eval(context))
@@ -35,8 +32,8 @@ def test_error_by_hand():
     goal = RigidTransform(RotationMatrix.MakeZRotation(np.pi / 2), [1.0, 0.0, 0.5])
     hand = RigidTransform(RotationMatrix.MakeZRotation(np.pi / 2 + 0.3), [1.1, 0.2, 0.5])
     # In the goal frame (turned 90° about z) the world offset (0.1, 0.2, 0) is (0.2, −0.1, 0).
-    np.testing.assert_allclose(hand_error(vec(hand), vec(goal)), [0.2, -0.1, 0, 0, 0, 0.3],
-                               atol=1e-12)
+    np.testing.assert_allclose(hand_error(pose_vector(hand), pose_vector(goal)),
+                               [0.2, -0.1, 0, 0, 0, 0.3], atol=1e-12)
 
 
 def test_law_by_hand():
@@ -84,9 +81,9 @@ def test_linearize():
     assert isinstance(servo.ToAutoDiffXd(), ArmVisualServo_[AutoDiffXd])
     context = servo.CreateDefaultContext()
     goal = RigidTransform(RollPitchYaw(0.1, 0.2, 0.3), [0.8, 0.0, 0.9])
-    servo.get_input_port_X_WT().FixValue(context, vec(RigidTransform(goal.rotation(),
-                                                                     [0.7, 0.0, 0.9])))
-    servo.get_input_port_X_WT_goal().FixValue(context, vec(goal))
+    servo.get_input_port_X_WT().FixValue(
+        context, pose_vector(RigidTransform(goal.rotation(), [0.7, 0.0, 0.9])))
+    servo.get_input_port_X_WT_goal().FixValue(context, pose_vector(goal))
     D = Linearize(servo, context).D()  # X_WT → V_WT_commanded
     np.testing.assert_allclose(D[3:, 4:7], -np.eye(3), atol=1e-9)  # ∂v/∂p = −λ I
 
@@ -94,11 +91,11 @@ def test_linearize():
 def test_kinematic_closed_loop_ends_within_algorithm_3_thresholds():
     """Integrating the command (p += v dt, q ← exp(ω dt) q) from 20 cm and 30° off."""
     goal = RigidTransform(RollPitchYaw(np.pi / 2, 0.0, 0.2), [0.85, 0.0, 0.86])
-    x = vec(RigidTransform(RotationMatrix(RollPitchYaw(np.pi / 2 - 0.4, 0.2, 0.0)),
-                           [0.60, -0.1, 0.95]))
+    x = pose_vector(RigidTransform(RotationMatrix(RollPitchYaw(np.pi / 2 - 0.4, 0.2, 0.0)),
+                                   [0.60, -0.1, 0.95]))
     dt = 0.01
     for k in range(2000):
-        V, done, e = law(x, vec(goal), ArmServoParams())
+        V, done, e = law(x, pose_vector(goal), ArmServoParams())
         if done:
             break
         q = quaternion_multiply(quaternion_exp(V[:3] * dt), x[:4])
@@ -110,7 +107,7 @@ def test_kinematic_closed_loop_ends_within_algorithm_3_thresholds():
     # as the fetch sequencer's): the error shrinks like exp(−λ t).
     at_done = np.linalg.norm(e[:3])
     for _ in range(30):
-        V, done, e = law(x, vec(goal), ArmServoParams())
+        V, done, e = law(x, pose_vector(goal), ArmServoParams())
         q = quaternion_multiply(quaternion_exp(V[:3] * dt), x[:4])
         x = np.r_[q / np.linalg.norm(q), x[4:] + V[3:] * dt]
     assert done == 1.0

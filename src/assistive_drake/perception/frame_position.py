@@ -1,11 +1,12 @@
 """The ground-truth world position of a plant frame (what a perfect sensor would report)."""
 
-import numpy as np
 from pydrake.common.value import Value
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame
 from pydrake.systems.framework import BasicVector, LeafSystem
+
+from ..pose import pose_vector
 
 __all__ = ["FramePosition"]
 
@@ -53,6 +54,4 @@ class FramePosition(LeafSystem):
         output.SetFromVector(self._X_WF(context).translation())
 
     def _calc_pose(self, context, output: BasicVector):
-        X = self._X_WF(context)
-        output.SetFromVector(np.concatenate([X.rotation().ToQuaternion().wxyz(),
-                                             X.translation()]))
+        output.SetFromVector(pose_vector(self._X_WF(context)))

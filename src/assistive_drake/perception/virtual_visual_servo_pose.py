@@ -5,12 +5,12 @@
 import dataclasses
 
 import numpy as np
-from pydrake.common.eigen_geometry import Quaternion
 from pydrake.common.value import Value
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import BasicVector, LeafSystem
 from pydrake.systems.sensors import ImageRgba8U
 
+from ..pose import pose_from_vector, pose_vector
 from ..validation import check_number
 from .camera import PinholeCamera
 from .fiducial import MARKER_ID, MARKER_SIDE_M, detect_marker, marker_corners
@@ -196,10 +196,6 @@ def solve_marker_pose(points_O, corners, camera: PinholeCamera, side: float,
     return min(results, key=lambda r: (not r.converged, r.residuals_px[-1]))
 
 
-def _pose_vector(X: RigidTransform) -> np.ndarray:
-    return np.concatenate([X.rotation().ToQuaternion().wxyz(), X.translation()])
-
-
 class VirtualVisualServoPose(LeafSystem):
     """The pose of an object carrying our ArUco fiducial, by virtual visual servoing.
 
@@ -301,25 +297,22 @@ class VirtualVisualServoPose(LeafSystem):
         if not self._X_WB.HasValue(context):
             return self._camera.X_PC
         x = np.asarray(self._X_WB.Eval(context), dtype=float)
-        q = x[:4]
-        if not (np.all(np.isfinite(x)) and np.linalg.norm(q) > 1e-9):
+        if not (np.all(np.isfinite(x)) and np.linalg.norm(x[:4]) > 1e-9):
             return None
-        return RigidTransform(Quaternion(q / np.linalg.norm(q)), x[4:7]).multiply(
-            self._camera.X_PC)
+        return pose_from_vector(x).multiply(self._camera.X_PC)
 
     def _update(self, context, discrete_state):
         state = context.get_discrete_state(self._index).value().copy()
         previous = None
         if state[14] > 0.5:
-            q = state[:4]
-            previous = RigidTransform(Quaternion(q / np.linalg.norm(q)), state[4:7])
+            previous = pose_from_vector(state[:7])
         result = self.estimate(self._image.Eval(context), previous)
         X_WC = self._camera_pose(context)
         ok = (result is not None and result.converged and X_WC is not None
               and result.residuals_px[-1] <= self._params.max_residual_px)
         if ok:
-            state[0:7] = _pose_vector(result.X_CO)
-            state[7:14] = _pose_vector(X_WC.multiply(result.X_CO))
+            state[0:7] = pose_vector(result.X_CO)
+            state[7:14] = pose_vector(X_WC.multiply(result.X_CO))
             state[15], state[16] = result.residuals_px[-1], result.iterations
         state[14] = 1.0 if ok else 0.0
         discrete_state.get_mutable_vector(self._index).SetFromVector(state)
