@@ -10,6 +10,7 @@ The modular systems stay for tests and per-law ``Linearize``.
 """
 
 import dataclasses
+import typing
 
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
@@ -20,8 +21,9 @@ from pydrake.systems.framework import (BasicVector_, LeafSystem_, NumericParamet
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from . import kernel_jit, kernel_step_jit
-from .cartesian_impedance_controller import (CartesianImpedanceParams, impedance_stiffness,
-                                             impedance_torque, limit_torque)
+from .cartesian_impedance_controller import (CartesianImpedanceParams, LimitedTorque,
+                                             impedance_stiffness, impedance_torque,
+                                             limit_torque)
 from .collision_detector import CONTACT, CollisionDetectorParams, detector_step
 from .desired_pose_integrator import (STATE_SIZE as INTEGRATOR_STATE_SIZE, release_blocked,
                                       DesiredPoseIntegratorParams, desired_pose_initial_state,
@@ -54,6 +56,18 @@ class ArmControlKernelParams:
 
 def _value(x) -> float:
     return x.value() if isinstance(x, AutoDiffXd) else float(x)
+
+
+class _Kinematics(typing.NamedTuple):
+    """The kinematics cache value: everything the outputs and the update read of one state."""
+    robot: RobotKinematics
+    X_WT: np.ndarray
+    V_WT: np.ndarray
+    f_V: np.ndarray
+    """Total wall force at the TCP, world frame."""
+    tau_VE: np.ndarray
+    """The walls' torque, generalized (not actuation) order."""
+    active_walls: np.ndarray
 
 
 @TemplateSystem.define("ArmControlKernel_", T_list=[float, AutoDiffXd])
@@ -349,13 +363,11 @@ def ArmControlKernel_(T):
                 return self._payload.Eval(context)[0]
             return context.get_numeric_parameter(self._payload_index).GetAtIndex(0)
 
-        def _kin(self, context):
-            """(kinematics, X_WT, V_WT, f_V, τ_VE (generalized), active walls)."""
+        def _kin(self, context) -> _Kinematics:
             value = self._kinematics.Eval(context)
             return value.value if self._fused else value
 
-        def _imp(self, context):
-            """(u, torque limited)."""
+        def _imp(self, context) -> LimitedTorque:
             value = self._impedance.Eval(context)
             return value.value if self._fused else value
 
@@ -389,7 +401,7 @@ def ArmControlKernel_(T):
             else:
                 X_WT, V_WT = tcp_pose_and_velocity(k.R_WT, k.p_WT, k.J_WT, k.v)
                 f_V, tau_VE, active = wall_forces(k.p_WT, k.J_WT[3:], k.v, self._walls)
-            value.set_value((k, X_WT, V_WT, f_V, tau_VE, active))
+            value.set_value(_Kinematics(k, X_WT, V_WT, f_V, tau_VE, active))
 
         def _calc_impedance(self, context, value):
             """(u, torque limited) from the current state's kinematics and x_d."""
@@ -399,7 +411,8 @@ def ArmControlKernel_(T):
                     context.get_discrete_state_vector().value(), *self._impedance_args,
                     value.get_mutable_value().flat)
                 return
-            k, X_WT, _, _, tau_VE, _ = self._kinematics.Eval(context)
+            kin = self._kinematics.Eval(context)
+            k = kin.robot
             p = self._params.impedance
             elbow = ((k.J_elbow, k.p_elbow, self._p_elbow_nominal, p.elbow_stiffness,
                       p.elbow_damping) if self._elbow_on else None)
@@ -407,40 +420,40 @@ def ArmControlKernel_(T):
                 else context.get_discrete_state_vector().CopyToVector()[:7]
             if self._jit:
                 J_e, p_e = (k.J_elbow, k.p_elbow) if self._elbow_on else self._jit_elbow
-                value.set_value(kernel_jit.impedance_step(
-                    X_WT, X_WT_desired, k.v, k.J_WT, k.M, k.g, tau_VE, self._K,
+                value.set_value(LimitedTorque(*kernel_jit.impedance_step(
+                    kin.X_WT, X_WT_desired, k.v, k.J_WT, k.M, k.g, kin.tau_VE, self._K,
                     p.damping_ratio, self._elbow_on, J_e, p_e,
                     self._p_elbow_nominal if self._elbow_on else np.zeros(3),
                     float(p.elbow_stiffness), float(p.elbow_damping), self._Bt,
-                    self._robot.effort_limits))
+                    self._robot.effort_limits)))
                 return
-            tau = impedance_torque(X_WT, X_WT_desired, k.v, k.J_WT, k.M_inv, k.g, tau_VE,
-                                   self._K, p.damping_ratio, elbow)
+            tau = impedance_torque(kin.X_WT, X_WT_desired, k.v, k.J_WT, k.M_inv, k.g,
+                                   kin.tau_VE, self._K, p.damping_ratio, elbow)
             value.set_value(limit_torque(self._Bt @ tau, self._robot.effort_limits))
 
         # Outputs.
 
         def _calc_actuation(self, context, output):
-            output.SetFromVector(self._imp(context)[0])
+            output.SetFromVector(self._imp(context).u)
 
         def _calc_torque_limited(self, context, output):
-            output.SetAtIndex(0, 1.0 if self._imp(context)[1] else 0.0)
+            output.SetAtIndex(0, 1.0 if self._imp(context).limited else 0.0)
 
         def _calc_X_WT(self, context, output):
-            output.SetFromVector(self._kin(context)[1])
+            output.SetFromVector(self._kin(context).X_WT)
 
         def _calc_V_WT(self, context, output):
-            output.SetFromVector(self._kin(context)[2])
+            output.SetFromVector(self._kin(context).V_WT)
 
         def _calc_wall_wrench(self, context, output):
-            f = self._kin(context)[3]
+            f = self._kin(context).f_V
             output.SetFromVector(np.concatenate([f * 0.0, f]))
 
         def _calc_wall_torque(self, context, output):
-            output.SetFromVector(self._Bt @ self._kin(context)[4])
+            output.SetFromVector(self._Bt @ self._kin(context).tau_VE)
 
         def _calc_active_walls(self, context, output):
-            output.SetFromVector(self._kin(context)[5])
+            output.SetFromVector(self._kin(context).active_walls)
 
         def _xd(self, context):
             return context.get_discrete_state_vector().CopyToVector()
@@ -465,10 +478,11 @@ def ArmControlKernel_(T):
 
         def _initialize(self, context, discrete_state):
             """x_d ← X_WT; the observer restarts (s = M q̇, r = 0, not started)."""
-            k, X_WT = self._kin(context)[:2]
+            kin = self._kin(context)
             xd = self._xd(context)
             discrete_state.get_mutable_vector(self._index).SetFromVector(np.concatenate([
-                desired_pose_initial_state(X_WT), observer_initial_state(k.M, k.v),
+                desired_pose_initial_state(kin.X_WT),
+                observer_initial_state(kin.robot.M, kin.robot.v),
                 xd[self.detector_slice]]))
 
         def _update(self, context, discrete_state):
@@ -482,7 +496,8 @@ def ArmControlKernel_(T):
                         self._command.Eval(context), self._B @ self._applied.Eval(context),
                         *self._update_args))
                 return
-            k, X_WT, _, f_V, _, _ = self._kinematics.Eval(context)
+            kin = self._kinematics.Eval(context)
+            k, X_WT, f_V = kin.robot, kin.X_WT, kin.f_V
             if self._jit:
                 discrete_state.get_mutable_vector(self._index).SetFromVector(
                     kernel_jit.kernel_update(
@@ -520,22 +535,22 @@ class _KinematicsBuffer:
         k = RobotKinematics(f["q"], f["v"], f["R"], f["p"], f["J"], f["M"], None, f["g"],
                             f["Cv"], f["Mdv"], f["J_e"] if elbow_on else None,
                             f["p_e"] if elbow_on else None)
-        self.value = (k, f["X"], f["V"], f["f"], f["tau"], f["active"])
+        self.value = _Kinematics(k, f["X"], f["V"], f["f"], f["tau"], f["active"])
 
     def __deepcopy__(self, memo):
         return _KinematicsBuffer(*self._args, flat=self.flat.copy())
 
 
 class _ImpedanceBuffer:
-    """The compiled path's impedance cache value: [u; limited], ``value`` = (u, limited)."""
+    """The compiled path's impedance cache value: [u; limited], and ``value`` read from it."""
 
     def __init__(self, n, flat=None):
         self.flat = np.zeros(n + 1) if flat is None else flat
         self._n, self._u = n, self.flat[:n]
 
     @property
-    def value(self):
-        return self._u, self.flat[self._n] > 0.5
+    def value(self) -> LimitedTorque:
+        return LimitedTorque(self._u, self.flat[self._n] > 0.5)
 
     def __deepcopy__(self, memo):
         return _ImpedanceBuffer(self._n, self.flat.copy())

@@ -1,6 +1,7 @@
 """Cartesian impedance control of the arm's TCP (DLR paper, eq. 2) with a null-space elbow."""
 
 import dataclasses
+import typing
 
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
@@ -15,8 +16,8 @@ from .robot_model import (RobotModel, with_base_motion, _scalars, _sqrt, quatern
                           quaternion_from_rotation_matrix)
 
 __all__ = ["CartesianImpedanceController", "CartesianImpedanceController_",
-           "CartesianImpedanceParams", "impedance_stiffness", "impedance_torque",
-           "limit_torque"]
+           "CartesianImpedanceParams", "LimitedTorque", "impedance_stiffness",
+           "impedance_torque", "limit_torque"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -88,16 +89,24 @@ def impedance_torque(X_WT, X_WT_desired, v, J_WT, M_inv, g, tau_ff, K, damping_r
     return J_WT.T @ F + tau
 
 
-def limit_torque(tau, limits):
-    """(clip(τ, −τ_max, τ_max), whether any joint hit its limit); any scalar type."""
+class LimitedTorque(typing.NamedTuple):
+    """What :func:`limit_torque` finds."""
+    u: np.ndarray
+    """clip(τ, −τ_max, τ_max)."""
+    limited: bool
+    """Whether any joint hit its limit."""
+
+
+def limit_torque(tau, limits) -> LimitedTorque:
+    """τ clipped to its limits, and whether any joint hit one; any scalar type."""
     tau = np.asarray(tau)
     if tau.dtype != object:
         u = np.clip(tau, -limits, limits)
-        return u, bool((np.abs(tau) > limits).any())
+        return LimitedTorque(u, bool((np.abs(tau) > limits).any()))
     # t·0 ± lim keeps the scalar type (AutoDiffXd) of a clipped entry.
     u = np.array([t * 0.0 + lim if t > lim else (t * 0.0 - lim if t < -lim else t)
                   for t, lim in zip(tau, limits)])
-    return u, any(abs(t.value()) > lim for t, lim in zip(tau, limits))
+    return LimitedTorque(u, any(abs(t.value()) > lim for t, lim in zip(tau, limits)))
 
 
 @TemplateSystem.define("CartesianImpedanceController_", T_list=[float, AutoDiffXd])
@@ -238,10 +247,10 @@ def CartesianImpedanceController_(T):
                                          robot.effort_limits))
 
         def _calc_actuation(self, context, output):
-            output.SetFromVector(self._law.Eval(context)[0])
+            output.SetFromVector(self._law.Eval(context).u)
 
         def _calc_limited(self, context, output):
-            output.SetFromVector([1.0 if self._law.Eval(context)[1] else 0.0])
+            output.SetFromVector([1.0 if self._law.Eval(context).limited else 0.0])
 
     return Impl
 

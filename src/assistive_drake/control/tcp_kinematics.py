@@ -1,5 +1,7 @@
 """The TCP's pose and spatial velocity from the arm's state."""
 
+import typing
+
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.multibody.plant import MultibodyPlant
@@ -9,10 +11,18 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 
 from .robot_model import RobotModel, quaternion_from_rotation_matrix
 
-__all__ = ["TcpKinematics", "TcpKinematics_", "tcp_pose_and_velocity"]
+__all__ = ["TcpKinematics", "TcpKinematics_", "TcpMotion", "tcp_pose_and_velocity"]
 
 
-def tcp_pose_and_velocity(R_WT, p_WT, J_WT, v):
+class TcpMotion(typing.NamedTuple):
+    """What :func:`tcp_pose_and_velocity` finds."""
+    X_WT: np.ndarray
+    """The pose ``[qw, qx, qy, qz, x, y, z]`` (qw ≥ 0)."""
+    V_WT: np.ndarray
+    """The spatial velocity ``J q̇ = [ω; v]``, world frame."""
+
+
+def tcp_pose_and_velocity(R_WT, p_WT, J_WT, v) -> TcpMotion:
     """The law of :class:`TcpKinematics` (any scalar type).
 
     Args:
@@ -21,10 +31,10 @@ def tcp_pose_and_velocity(R_WT, p_WT, J_WT, v):
         v: the joint velocities q̇.
 
     Returns:
-        (X_WT, V_WT): the pose ``[qw, qx, qy, qz, x, y, z]`` (qw ≥ 0) and ``J q̇ = [ω; v]``.
+        :class:`TcpMotion` (X_WT, V_WT).
     """
     X_WT = np.concatenate([quaternion_from_rotation_matrix(R_WT), p_WT])
-    return X_WT, J_WT @ v
+    return TcpMotion(X_WT, J_WT @ v)
 
 
 @TemplateSystem.define("TcpKinematics_", T_list=[float, AutoDiffXd])
@@ -82,10 +92,10 @@ def TcpKinematics_(T):
             value.set_value(tcp_pose_and_velocity(k.R_WT, k.p_WT, k.J_WT, k.v))
 
         def _calc_pose(self, context, output):
-            output.SetFromVector(self._law.Eval(context)[0])
+            output.SetFromVector(self._law.Eval(context).X_WT)
 
         def _calc_velocity(self, context, output):
-            output.SetFromVector(self._law.Eval(context)[1])
+            output.SetFromVector(self._law.Eval(context).V_WT)
 
     return Impl
 

@@ -14,7 +14,7 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 from .robot_model import RobotModel, scalar_values
 
 __all__ = ["VirtualEnvironment", "VirtualEnvironment_", "VirtualEnvironmentParams", "Wall",
-           "WallArrays", "wall_arrays", "wall_forces", "walls_from_params"]
+           "WallArrays", "WallForces", "wall_arrays", "wall_forces", "walls_from_params"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -125,7 +125,17 @@ def wall_arrays(walls: list[Wall]) -> WallArrays:
                       np.array(planes, dtype=int), spheres)
 
 
-def wall_forces(p_WT, J_v, v, walls: WallArrays):
+class WallForces(typing.NamedTuple):
+    """What :func:`wall_forces` finds (entries of the scalar type of its inputs)."""
+    f_V: np.ndarray
+    """The total wall force on the TCP, world frame, (3,)."""
+    tau_VE: np.ndarray
+    """Its joint torque J_vᵀ f_V, generalized coordinates."""
+    active: np.ndarray
+    """1.0 for each wall the TCP penetrates, else 0.0, in the order of the walls."""
+
+
+def wall_forces(p_WT, J_v, v, walls: WallArrays) -> WallForces:
     """The law of :class:`VirtualEnvironment`, eqs. (D3, D4), any scalar type.
 
     Args:
@@ -133,8 +143,7 @@ def wall_forces(p_WT, J_v, v, walls: WallArrays):
         walls: :func:`wall_arrays` of the workspace.
 
     Returns:
-        (f_V, τ_VE, active): the total wall force (3,), its joint torque J_vᵀ f_V
-        (generalized coordinates) and a 0/1 per wall that the TCP penetrates.
+        :class:`WallForces` (f_V, τ_VE, active).
     """
     p_WT = np.asarray(p_WT)
     m = len(walls.stiffness)
@@ -164,7 +173,7 @@ def wall_forces(p_WT, J_v, v, walls: WallArrays):
             magnitude = walls.stiffness[i] * (-distance[i]) - walls.damping[i] * (xdot @ n)
             if _value(magnitude) > 0.0:
                 f = f + magnitude * n
-    return f, J_v.T @ f, active
+    return WallForces(f, J_v.T @ f, active)
 
 
 def _value(x) -> float:
@@ -240,18 +249,18 @@ def VirtualEnvironment_(T):
 
         def _calc_forces(self, context, value):
             k = self._robot.kinematics(self._state.Eval(context))
-            f, tau, active = wall_forces(k.p_WT, k.J_WT[3:], k.v, self._arrays)
-            value.set_value((f, self._robot.generalized_to_actuation(tau), active))
+            value.set_value(wall_forces(k.p_WT, k.J_WT[3:], k.v, self._arrays))
 
         def _calc_wrench(self, context, output):
-            f = self._forces.Eval(context)[0]
+            f = self._forces.Eval(context).f_V
             output.SetFromVector(np.concatenate([f * 0.0, f]))
 
         def _calc_torque(self, context, output):
-            output.SetFromVector(self._forces.Eval(context)[1])
+            output.SetFromVector(
+                self._robot.generalized_to_actuation(self._forces.Eval(context).tau_VE))
 
         def _calc_active(self, context, output):
-            output.SetFromVector(self._forces.Eval(context)[2])
+            output.SetFromVector(self._forces.Eval(context).active)
 
     return Impl
 
