@@ -12,7 +12,7 @@ from pydrake.systems.analysis import Simulator
 
 from assistive_drake.hand import GraspState, HandMode
 from assistive_drake.planner import (AssistivePlanner, PlannerEvent, PlannerParams,
-                                     PlannerTransition, load_library)
+                                     Transition, load_library)
 from assistive_drake.planner.skills import library_path
 
 # The hand's orientation at the grasp: x up, z the approach (world +x), y = z × x.
@@ -93,7 +93,6 @@ class Run:
         """payload_kg held over [t − period, t) (t on the planner's grid, after the last
         update), inputs as they are now: the update at t − period sets it to the ramp's value
         at t (the period ahead), simulated on a copy of the context."""
-        from pydrake.systems.analysis import Simulator
         context = self.context.Clone()
         if mass is not None:
             self.planner.object_mass_parameter(context).SetAtIndex(0, mass)
@@ -113,7 +112,7 @@ class Run:
         return self.planner.transitions(self.context)
 
     @property
-    def last(self) -> PlannerTransition:
+    def last(self) -> Transition:
         return self.transitions[-1]
 
     @property
@@ -208,7 +207,7 @@ def test_trigger_near_the_object_starts_the_grasp():
     np.testing.assert_array_equal(run.out("suggestion"), [0.0])  # the library's skill 0
     run.pulse(velocity=[0.1, -0.2])
     assert run.mode == "grasp"
-    assert run.last == PlannerTransition(run.t, "MOVE", "grasp", "user: trigger")
+    assert run.last == Transition(run.t, "MOVE", "grasp", "user: trigger")
     np.testing.assert_array_equal(run.out("hand_command"), [HandMode.GRASP, 2.0])
     np.testing.assert_array_equal(run.out("V_WT_commanded"), np.zeros(6))  # the arm stops
     assert run.out("release_block")[0] == 0.0
@@ -292,7 +291,7 @@ def test_drink_tilt_drink_untilt():
     assert run.suggestion == "drink_tilt"
     run.pulse()
     assert run.mode == "drink_tilt"
-    assert run.last == PlannerTransition(run.t, "MOVE_WITH_OBJECT", "drink_tilt",
+    assert run.last == Transition(run.t, "MOVE_WITH_OBJECT", "drink_tilt",
                                          "user: trigger")
     # Goal: the upright (grasp) orientation turned 50° about +y; error 0.873 rad, so
     # ω = min(2·0.873, 0.6) = 0.6 rad/s about +y. No translation.
@@ -313,7 +312,7 @@ def test_drink_tilt_drink_untilt():
     assert run.mode == "drink"  # until the user triggers
     run.pulse()
     assert run.mode == "drink_untilt"
-    assert run.last == PlannerTransition(run.t, "drink", "drink_untilt", "user: trigger")
+    assert run.last == Transition(run.t, "drink", "drink_untilt", "user: trigger")
     # Back to the grasp orientation: 48.5° about −y, ω = 0.6 rad/s about −y.
     np.testing.assert_allclose(run.out("V_WT_commanded"), [0, -0.6, 0, 0, 0, 0], atol=1e-12)
     run.step(1, X_WT=pose(here, tilted(1.0)))
@@ -343,7 +342,7 @@ def test_release_open_retract():
     assert run.suggestion == "release"
     run.pulse()
     assert run.mode == "release"
-    assert run.last == PlannerTransition(run.t, "MOVE_WITH_OBJECT", "release", "user: trigger")
+    assert run.last == Transition(run.t, "MOVE_WITH_OBJECT", "release", "user: trigger")
     np.testing.assert_allclose(run.out("V_WT_commanded"), [0, 0, 0, 0, 0, -0.04], atol=1e-15)
     t_release = run.t
     run.step(1, X_WT=pose(above - [0, 0, 0.01]))
@@ -444,7 +443,7 @@ def test_sudden_motion_backs_off(during):
     assert run.mode == during
     run.step(1, X_WT=pose(here, R), sudden_motion=[1.0])
     assert run.mode == "back_off"
-    assert run.last == PlannerTransition(run.t, during, "back_off", "sensor: sudden_motion")
+    assert run.last == Transition(run.t, during, "back_off", "sensor: sudden_motion")
     # Away from the user (−x) at 10 cm/s and upright again: error 30° (50°) about −y,
     # ω = min(2·0.524, 1.2) = 1.047 (min(2·0.873, 1.2) = 1.2) rad/s.
     angle = math.radians(30.0 if during == "drink_tilt" else 50.0)
@@ -669,7 +668,7 @@ def test_an_added_skill_runs_without_code_changes(tmp_path):
     assert run.suggestion == "wave"
     run.pulse()
     assert run.mode == "wave"
-    assert run.last == PlannerTransition(run.t, "MOVE_WITH_OBJECT", "wave", "user: trigger")
+    assert run.last == Transition(run.t, "MOVE_WITH_OBJECT", "wave", "user: trigger")
     # Its motion: 5 cm/s along +y and a 20° tilt about +x at ≤ 0.3 rad/s
     # (min(2·0.349, 0.3) = 0.3).
     np.testing.assert_allclose(run.out("V_WT_commanded"), [0.3, 0, 0, 0, 0.05, 0], atol=1e-12)
@@ -686,7 +685,7 @@ def test_an_added_skill_runs_without_code_changes(tmp_path):
     run.step(2)
     run.pulse()
     assert run.mode == "release"
-    assert run.last == PlannerTransition(run.t, "wave", "release", "user: trigger")
+    assert run.last == Transition(run.t, "wave", "release", "user: trigger")
 
 
 # SAFE_STOP ------------------------------------------------------------------------------------

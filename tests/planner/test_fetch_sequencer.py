@@ -13,9 +13,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from assistive_drake.hand import GraspState, HandMode
-from assistive_drake.planner import (FREE, FetchParams, FetchSequencer, Skill, SkillExit,
-                                     SkillWhen, Transition, load_library)
-from assistive_drake.planner.fetch_sequencer import WAIT
+from assistive_drake.planner import (FREE, WAIT, FetchParams, FetchSequencer, Skill,
+                                     SkillExit, SkillWhen, Transition, load_library)
 from assistive_drake.planner.skills import library_path
 from assistive_drake.validation import ScenarioError
 
@@ -152,7 +151,7 @@ def test_the_whole_sequence():
     times = run.seq.times(run.context)
     assert times["trigger"] < times["base_done"] < times["arm_done"] < times["done"]
     transitions = run.seq.transitions(run.context)
-    assert [t.mode for t in transitions] == SHIPPED[:5]
+    assert [t.target for t in transitions] == SHIPPED[:5]
     assert run.causes() == [
         "user: trigger", "sensor: base_done (Algorithm 2's thresholds)",
         "sensor: arm_done (Algorithm 3's thresholds)",
@@ -232,7 +231,7 @@ def test_a_stage_added_in_the_library_file_runs_without_code_changes(tmp_path):
     np.testing.assert_array_equal(run.out("V_WT_commanded"), np.arange(6.0))
     run.until("lift", **AT_GOAL, arm_done=[1.0])
     assert run.mode == "done" and run.seq.outcome(run.context) == "success"
-    assert [t.mode for t in run.seq.transitions(run.context)][-2:] == ["lift", "done"]
+    assert [t.target for t in run.seq.transitions(run.context)][-2:] == ["lift", "done"]
     times = run.seq.times(run.context)  # arm_done: the hand closed, not the lift's end
     assert times["arm_done"] == run.seq.transitions(run.context)[3].t
 

@@ -61,7 +61,7 @@ def test_fetch_completes(run):
     assert m["peak_external_torque_ratio"] < 0.9
     causes = [t.split("(")[1].split(":")[0] for t in m["transitions"]]
     assert causes == ["user", "sensor", "sensor", "sensor", "sensor"]
-    modes = [t.mode for t in seq.transitions(seq.GetMyContextFromRoot(
+    modes = [t.target for t in seq.transitions(seq.GetMyContextFromRoot(
         result.simulator.get_context()))]
     assert modes == ["base_servo", "arm_pregrasp", "arm_approach", "grasp", "done"]
 

@@ -12,46 +12,16 @@ from pydrake.common.value import Value
 from pydrake.math import RotationMatrix
 from pydrake.systems.framework import BasicVector, LeafSystem, NumericParameterIndex
 
-from ..hand.friction_cone_grasp_check import GraspState
 from ..hand.hand_driver import HandMode
-from ..safety.fuzzy_fault_identifier import ACTUATOR_FAILURE, SENSOR_FAILURE
 from ..validation import ScenarioError, check_number
-from .skills import FREE, Skill, SkillLibrary
+from .skill_machine import (FREE, FREE_MODES, MOVE, MOVE_WITH_OBJECT, SAFE_STOP, RecordLog,
+                            SkillModes, StateLayout, Suggestion, Transition, fault_cause,
+                            first_exit, hand_command)
+from .skills import Skill, SkillLibrary
 
-__all__ = ["AssistivePlanner", "FREE_MODES", "PlannerEvent", "PlannerParams",
-           "PlannerTransition", "SAFE_STOP"]
+__all__ = ["AssistivePlanner", "PlannerEvent", "PlannerParams"]
 
 _log = logging.getLogger(__name__)
-
-FREE_MODES = ("MOVE", "MOVE_WITH_OBJECT")
-SAFE_STOP = "SAFE_STOP"
-"""The mode a fault of the arm leaves only by an explicit reset."""
-"""Mode 0: free velocity control, hand empty; mode 1: free control holding the object."""
-
-
-class PlannerTransition(typing.NamedTuple):
-    """One mode change: when, from which mode to which, and who caused it."""
-    t: float
-    source: str
-    target: str
-    cause: str
-    """``user: trigger …`` or ``sensor: <exit> …`` (grasp check, contact, position, timeout,
-    sudden motion)."""
-
-
-class _Log(tuple):
-    """An append-only record of immutable entries, kept in abstract state: Drake clones
-    abstract state at every update (``copy.deepcopy`` for Python values), which walked the
-    whole growing tuple at 50 Hz; immutable, it is its own copy."""
-
-    def __deepcopy__(self, memo):
-        return self
-
-    def __copy__(self):
-        return self
-
-    def __add__(self, other):
-        return _Log(tuple.__add__(self, other))
 
 
 class PlannerEvent(typing.NamedTuple):
@@ -141,7 +111,8 @@ class AssistivePlanner(LeafSystem):
     * A non-zero ``fault`` (the arm's health monitor: 2 sensor, 4 actuator failure) enters
       ``SAFE_STOP`` from any mode: no commanded motion (the kernel holds its pose, gravity
       compensated), the hand keeps its command (a grasped object stays grasped), the
-      payload stays, and ``suggestion`` is −2 (the user's feedback: stopped). Only a rising
+      payload stays, and ``suggestion`` is :attr:`~.skill_machine.Suggestion.STOPPED`
+      (−2, the user's feedback). Only a rising
       ``reset`` while ``fault`` is 0 (the monitor reset first) leaves it, to free control;
       triggers and the decoded velocity are ignored.
 
@@ -156,7 +127,8 @@ class AssistivePlanner(LeafSystem):
       goal, ω = min(k‖e‖, ω_max) e/‖e‖ with e the rotation vector of R_goal Rᵀ (R_goal the
       hand's orientation at the last grasp, ``upright``, or that turned ``tilt_deg`` about
       ``tilt_axis``). Its exits are checked in order (each once the skill has run
-      ``after_s``); the first that holds starts its ``next`` skill or returns to free control.
+      ``after_s``; :func:`~.skill_machine.first_exit`); the first that holds starts its
+      ``next`` skill or returns to free control.
       ``position`` holds when the TCP has moved ``distance`` (within ``position_tolerance``)
       and the orientation goal is reached within ``tolerance_deg``.
     * A skill's hand command (``[HandMode, force]``) and payload change (``set``: holding,
@@ -167,12 +139,15 @@ class AssistivePlanner(LeafSystem):
       ``release_block`` is 1 while a skill with ``release_block`` runs (the kernel forgets
       the direction an earlier contact blocked: the lift after a valid grasp).
 
-    ``suggestion`` is the index of the skill a trigger would start now (−1: none; −3 in
-    free control while ``hmi_stale`` says the HMI's link has timed out: the arm stops, the
-    user is told), the user's feedback; ``mode`` the mode's index; ``targets`` [object, drink pose, place]
-    (9, NaN where unknown). Mode, skill start (time, pose), hand command, holding, the
-    counters and the records of transitions (:class:`PlannerTransition`) and ignored
-    triggers (:class:`PlannerEvent`) are all state in the context (DESIGN §3).
+    ``suggestion`` is the index of the skill a trigger would start now (a
+    :class:`~.skill_machine.Suggestion` where none: ``NONE`` −1; ``HMI_STALE`` −3 in free
+    control while ``hmi_stale`` says the HMI's link has timed out: the arm stops, the user
+    is told), the user's feedback; ``mode`` the mode's index; ``targets`` [object, drink
+    pose, place] (9, NaN where unknown). Mode, skill start (time, pose), hand command,
+    holding, the counters (named slots of one discrete vector,
+    :class:`~.skill_machine.StateLayout`) and the records of transitions
+    (:class:`~.skill_machine.Transition`) and ignored triggers (:class:`PlannerEvent`) are
+    all state in the context (DESIGN §3).
     """
 
     def __init__(self, library: SkillLibrary, params: PlannerParams | None = None,
@@ -186,55 +161,58 @@ class AssistivePlanner(LeafSystem):
         check_number("AssistivePlanner", "object_mass", object_mass, low=0.0, high=10.0)
         self._library = library
         self._skills: list[Skill] = list(library.skills)
-        self._names = list(FREE_MODES) + [s.name for s in self._skills] + [SAFE_STOP]
-        self._safe = len(self._names) - 1
+        self._modes = SkillModes(FREE_MODES, library.names, (SAFE_STOP,))
+        self._safe = self._modes.index(SAFE_STOP)
         self._inputs = {}
         for name, size in (("velocity", params.dims), ("trigger", 1), ("X_WT", 7),
                            ("contact", 1), ("grasp_state", 1), ("p_WObject", 3),
                            ("p_WMouth", 3), ("sudden_motion", 1), ("fault", 1),
                            ("reset", 1), ("hmi_stale", 1)):
             self._inputs[name] = self.DeclareVectorInputPort(name=name, size=size)
-        # [mode, t_mode, p_start (3), q_start (4), q_upright (4), hand (2), holding,
-        #  t_payload, hand_closed, trigger_last, ignored, rejected, suggestion, V_skill (6),
-        #  payload fraction, reset_last]
-        self._S = S = dict(mode=0, t_mode=1, p_start=slice(2, 5), q_start=slice(5, 9),
-                           q_up=slice(9, 13), hand=slice(13, 15), holding=15, t_payload=16,
-                           closed=17, trig=18, ignored=19, rejected=20, suggestion=21,
-                           V=slice(22, 28), fraction=28, reset=29)
-        x0 = np.zeros(30)
-        x0[S["q_start"]] = x0[S["q_up"]] = [1.0, 0.0, 0.0, 0.0]
-        x0[S["hand"]] = [float(HandMode.OPEN), 0.0]
-        x0[S["t_payload"]] = -1e9
-        x0[S["suggestion"]] = -1.0
-        self._state = self.DeclareDiscreteState(x0)
-        self._records = self.DeclareAbstractState(model_value=Value[object](_Log()))
-        self._events = self.DeclareAbstractState(model_value=Value[object](_Log()))
-        self._mass = self.DeclareNumericParameter(BasicVector([float(object_mass)]))
+        # The skill's start (time, TCP pose), the orientation the object was grasped in, the
+        # hand command and whether it closed, holding (since t_payload), the inputs' last
+        # levels (for their rising edges), the counters, the suggestion, the skill's twist
+        # and the payload's fraction for the period ahead.
+        self._layout = L = StateLayout(
+            "mode", "t_enter", ("p_start", 3), ("q_start", 4), ("q_upright", 4), ("hand", 2),
+            "holding", "t_payload", "hand_closed", "trigger_last", "ignored", "rejected",
+            "suggestion", ("V", 6), "payload_fraction", "reset_last")
+        identity = [1.0, 0.0, 0.0, 0.0]
+        self._state = self.DeclareDiscreteState(vector=L.vector(
+            q_start=identity, q_upright=identity, hand=[float(HandMode.OPEN), 0.0],
+            t_payload=-1e9, suggestion=float(Suggestion.NONE)))
+        self._records = self.DeclareAbstractState(model_value=Value[object](RecordLog()))
+        self._events = self.DeclareAbstractState(model_value=Value[object](RecordLog()))
+        self._mass = self.DeclareNumericParameter(
+            model_vector=BasicVector([float(object_mass)]))
         xd = {self.xd_ticket()}
         self._outputs = {
             "V_WT_commanded": self.DeclareVectorOutputPort(
-                "V_WT_commanded", 6, self._calc_V,
+                name="V_WT_commanded", size=6, calc=self._calc_V,
                 prerequisites_of_calc={self.xd_ticket(),
                                        self._inputs["velocity"].ticket()}),
             "hand_command": self.DeclareVectorOutputPort(
-                "hand_command", 2, self._slice_calc(S["hand"]), prerequisites_of_calc=xd),
+                name="hand_command", size=2, calc=self._copy_calc(L.hand),
+                prerequisites_of_calc=xd),
             "payload_kg": self.DeclareVectorOutputPort(
-                "payload_kg", 1, self._calc_payload,
+                name="payload_kg", size=1, calc=self._calc_payload,
                 prerequisites_of_calc={self.xd_ticket(), self.numeric_parameter_ticket(
                     NumericParameterIndex(self._mass))}),
             "release_block": self.DeclareVectorOutputPort(
-                "release_block", 1, self._calc_release, prerequisites_of_calc=xd),
+                name="release_block", size=1, calc=self._calc_release,
+                prerequisites_of_calc=xd),
             "suggestion": self.DeclareVectorOutputPort(
-                "suggestion", 1, self._slice_calc(slice(S["suggestion"], S["suggestion"] + 1)),
+                name="suggestion", size=1, calc=self._copy_calc(L.slots["suggestion"]),
                 prerequisites_of_calc=xd),
             "mode": self.DeclareVectorOutputPort(
-                "mode", 1, self._slice_calc(slice(0, 1)), prerequisites_of_calc=xd),
+                name="mode", size=1, calc=self._copy_calc(L.slots["mode"]),
+                prerequisites_of_calc=xd),
             "targets": self.DeclareVectorOutputPort(
-                "targets", 9, self._calc_targets,
+                name="targets", size=9, calc=self._calc_targets,
                 prerequisites_of_calc={self._inputs["p_WObject"].ticket(),
                                        self._inputs["p_WMouth"].ticket()}),
         }
-        self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
+        self.DeclareInitializationUnrestrictedUpdateEvent(update=self._initialize)
         self.DeclarePeriodicUnrestrictedUpdateEvent(period_sec=params.period, offset_sec=0.0,
                                                     update=self._update)
 
@@ -249,8 +227,13 @@ class AssistivePlanner(LeafSystem):
 
     @property
     def mode_names(self) -> list[str]:
-        """Mode index → name: ``MOVE``, ``MOVE_WITH_OBJECT``, then the skills."""
-        return list(self._names)
+        """Mode index → name: ``MOVE``, ``MOVE_WITH_OBJECT``, the skills, ``SAFE_STOP``."""
+        return self._modes.names
+
+    @property
+    def state_layout(self) -> StateLayout:
+        """The named slots of the discrete state (what a log of it holds where)."""
+        return self._layout
 
     def get_input_port_velocity(self):
         return self._inputs["velocity"]
@@ -312,10 +295,10 @@ class AssistivePlanner(LeafSystem):
 
     def mode(self, context) -> str:
         """The name of the mode in ``context`` (this system's context)."""
-        return self._names[int(self._x(context)[self._S["mode"]])]
+        return self._modes.name(self._mode(self._x(context)))
 
     def transitions(self, context) -> tuple:
-        """Every :class:`PlannerTransition` so far, oldest first."""
+        """Every :class:`~.skill_machine.Transition` so far, oldest first."""
         return context.get_abstract_state(self._records).get_value()
 
     def events(self, context) -> tuple:
@@ -324,19 +307,22 @@ class AssistivePlanner(LeafSystem):
 
     def counters(self, context) -> dict:
         x = self._x(context)
-        return {"ignored_triggers": int(x[self._S["ignored"]]),
-                "rejected_velocities": int(x[self._S["rejected"]])}
+        return {"ignored_triggers": int(x[self._layout.ignored]),
+                "rejected_velocities": int(x[self._layout.rejected])}
 
     def suggestion(self, context) -> str | None:
         """The skill a trigger would start now (None: none)."""
-        k = int(self._x(context)[self._S["suggestion"]])
+        k = int(self._x(context)[self._layout.suggestion])
         return self._skills[k].name if k >= 0 else None
 
     # Outputs --------------------------------------------------------------------------------
     def _x(self, context) -> np.ndarray:
         return context.get_discrete_state(self._state).get_value()
 
-    def _slice_calc(self, part):
+    def _mode(self, x) -> int:
+        return int(x[self._layout.mode])
+
+    def _copy_calc(self, part: slice):
         def calc(context, output):
             output.SetFromVector(self._x(context)[part])
         return calc
@@ -359,26 +345,25 @@ class AssistivePlanner(LeafSystem):
 
     def _calc_V(self, context, output):
         x = self._x(context)
-        if x[0] < 2:  # a free mode: the decoded velocity (evaluated only here)
+        if self._modes.is_free(self._mode(x)):  # the decoded velocity (evaluated only here)
             V = self._free_velocity(context)
             output.SetFromVector(V if V is not None else np.zeros(6))
         else:
-            output.SetFromVector(x[self._S["V"]])
+            output.SetFromVector(x[self._layout.V])
 
     def _calc_release(self, context, output):
-        mode = int(self._x(context)[0])
-        output.SetAtIndex(0, 1.0 if 2 <= mode < self._safe
-                          and self._skills[mode - 2].release_block else 0.0)
+        i = self._modes.skill(self._mode(self._x(context)))
+        output.SetAtIndex(0, 1.0 if i is not None and self._skills[i].release_block else 0.0)
 
     def _calc_payload(self, context, output):
         mass = context.get_numeric_parameter(self._mass).GetAtIndex(0)
-        output.SetAtIndex(0, mass * self._x(context)[self._S["fraction"]])
+        output.SetAtIndex(0, mass * self._x(context)[self._layout.payload_fraction])
 
     def _payload_fraction(self, x, t) -> float:
         """The held fraction of the object's mass at t: a ramp of ``payload_ramp_s``."""
-        ramp = self._params.payload_ramp_s
-        s = 1.0 if ramp <= 0 else min(1.0, max(0.0, (t - x[self._S["t_payload"]]) / ramp))
-        return s if x[self._S["holding"]] > 0.5 else 1.0 - s
+        L, ramp = self._layout, self._params.payload_ramp_s
+        s = 1.0 if ramp <= 0 else min(1.0, max(0.0, (t - x[L.t_payload]) / ramp))
+        return s if x[L.holding] > 0.5 else 1.0 - s
 
     def _targets(self, context) -> dict[str, np.ndarray]:
         nan = np.full(3, np.nan)
@@ -395,24 +380,29 @@ class AssistivePlanner(LeafSystem):
 
     # Updates --------------------------------------------------------------------------------
     def _initialize(self, context, next_state):
+        L = self._layout
         x = self._x(context).copy()
         q = self._inputs["X_WT"].Eval(context)[:4]
-        x[self._S["q_up"]] = x[self._S["q_start"]] = q
-        x[self._S["suggestion"]] = self._applicable(context, x)
+        x[L.q_upright] = x[L.q_start] = q
+        x[L.suggestion] = self._applicable(context, x)
         next_state.get_mutable_discrete_state(self._state).SetFromVector(x)
 
+    def _free_mode(self, x) -> int:
+        """The free mode to return to: holding the object or not."""
+        return self._modes.index(MOVE_WITH_OBJECT if x[self._layout.holding] > 0.5 else MOVE)
+
     def _applicable(self, context, x) -> int:
-        """The first skill whose ``when`` holds now (−1: none)."""
-        S = self._S
+        """The first skill whose ``when`` holds now (:attr:`Suggestion.NONE`: none)."""
+        L = self._layout
         p = self._inputs["X_WT"].Eval(context)[4:7]
         targets = None
         for i, skill in enumerate(self._skills):
             w = skill.when
             if w is None:
                 continue
-            if w.holding is not None and (x[S["holding"]] > 0.5) != w.holding:
+            if w.holding is not None and (x[L.holding] > 0.5) != w.holding:
                 continue
-            if w.hand_closed is not None and (x[S["closed"]] > 0.5) != w.hand_closed:
+            if w.hand_closed is not None and (x[L.hand_closed] > 0.5) != w.hand_closed:
                 continue
             if w.near:
                 targets = targets if targets is not None else self._targets(context)
@@ -420,17 +410,17 @@ class AssistivePlanner(LeafSystem):
                 if not np.all(np.isfinite(goal)) or np.hypot(*(p[:2] - goal[:2])) > w.radius:
                     continue
             return i
-        return -1
+        return Suggestion.NONE
 
     def _motion(self, skill: Skill, x, X_WT) -> tuple[np.ndarray, float]:
         """The skill's commanded twist [ω; v] and its orientation error (rad)."""
-        S = self._S
+        L = self._layout
         v = np.asarray(skill.velocity, dtype=float)
         if skill.frame == "tcp":
-            v = _rotation(x[S["q_start"]]).matrix() @ v
+            v = _rotation(x[L.q_start]).matrix() @ v
         w, error = np.zeros(3), 0.0
         if skill.orientation != "keep":
-            R_goal = _rotation(x[S["q_up"]])
+            R_goal = _rotation(x[L.q_upright])
             if skill.orientation == "tilt":
                 axis = np.asarray(skill.tilt_axis, dtype=float)
                 aa = axis / np.linalg.norm(axis) * math.radians(skill.tilt_deg)
@@ -441,130 +431,121 @@ class AssistivePlanner(LeafSystem):
                 w = e / error * min(self._params.orientation_gain * error, skill.angular_speed)
         return np.r_[w, v], error
 
-    def _exit(self, context, skill: Skill, x, t, trigger: bool, X_WT, error) -> tuple | None:
-        """(next, cause) of the first exit of ``skill`` that holds, else None."""
-        S = self._S
-        elapsed = t - x[S["t_mode"]]
+    def _exit(self, context, skill: Skill, x, t, trigger: bool, X_WT,
+              error: float) -> tuple[int, str] | None:
+        """(next mode, cause) of the first exit of ``skill`` that holds, else None."""
+        L = self._layout
         inputs = self._inputs
-        for e in skill.exits:
-            if elapsed < e.after_s - 1e-9:
-                continue
-            kind, detail = e.condition, ""
-            if kind == "timeout":
-                held, detail = True, f"after {elapsed:.2f} s"
-            elif kind == "trigger":
-                held = trigger
-            elif kind == "contact":
-                held = inputs["contact"].Eval(context)[0] >= 0.5
-            elif kind in ("grasp_valid", "grasp_invalid"):
-                g = inputs["grasp_state"].Eval(context)[0]
-                valid = bool(np.isfinite(g)) and int(round(g)) == GraspState.VALID
-                held = valid == (kind == "grasp_valid")
-                detail = f"({_grasp_name(g)})"
-            elif kind == "sudden_motion":
-                port = inputs["sudden_motion"]
-                held = port.HasValue(context) and port.Eval(context)[0] >= 0.5
-            else:  # position
-                moved = float(np.linalg.norm(X_WT[4:7] - x[S["p_start"]]))
-                held = (moved >= skill.distance - self._params.position_tolerance
-                        and error <= math.radians(skill.tolerance_deg))
-                detail = f"({moved:.3f} m, {math.degrees(error):.1f}°)"
-            if held:
-                return e.next, skill.cause(e, detail)
-        return None
 
-    def _start(self, x, index: int, t, X_WT) -> None:
-        """Enters skill ``index`` (−1: free control) in ``x``."""
-        S = self._S
-        x[S["t_mode"]] = t
-        x[S["p_start"]] = X_WT[4:7]
-        x[S["q_start"]] = X_WT[:4]
-        if index < 0 or index == self._safe:  # free control, or stopped: no motion
-            x[S["mode"]] = float(index) if index == self._safe else (
-                1.0 if x[S["holding"]] > 0.5 else 0.0)
-            x[S["V"]] = 0.0
+        def sensed(kind: str) -> tuple[bool, str]:
+            if kind == "trigger":
+                return trigger, ""
+            if kind == "contact":
+                return inputs["contact"].Eval(context)[0] >= 0.5, ""
+            if kind == "sudden_motion":
+                port = inputs["sudden_motion"]
+                return port.HasValue(context) and port.Eval(context)[0] >= 0.5, ""
+            # position
+            moved = float(np.linalg.norm(X_WT[4:7] - x[L.p_start]))
+            held = (moved >= skill.distance - self._params.position_tolerance
+                    and error <= math.radians(skill.tolerance_deg))
+            return held, f"({moved:.3f} m, {math.degrees(error):.1f}°)"
+
+        found = first_exit(skill, t, x[L.t_enter], sensed,
+                           lambda: inputs["grasp_state"].Eval(context)[0])
+        if found is None:
+            return None
+        e, cause = found
+        return self._modes.target(e.next, self._free_mode(x), self._library), cause
+
+    def _start(self, x, mode: int, t, X_WT) -> None:
+        """Enters ``mode`` in ``x``: a skill's hand command, payload and start; free control and
+        the stop command no motion."""
+        L = self._layout
+        x[L.t_enter] = t
+        x[L.p_start] = X_WT[4:7]
+        x[L.q_start] = X_WT[:4]
+        x[L.mode] = float(mode)
+        i = self._modes.skill(mode)
+        if i is None:
+            x[L.V] = 0.0
             return
-        x[S["mode"]] = 2.0 + index
-        skill = self._skills[index]
+        skill = self._skills[i]
+        hand = hand_command(skill)
+        if hand is not None:
+            x[L.hand] = hand
+            x[L.hand_closed] = 1.0 if skill.hand == "grasp" else 0.0
         if skill.hand == "grasp":
-            x[S["hand"]] = [float(HandMode.GRASP), skill.grasp_force]
-            x[S["closed"]] = 1.0
-            x[S["q_up"]] = X_WT[:4]  # "upright" is the orientation the object was grasped in
-        elif skill.hand == "open":
-            x[S["hand"]] = [float(HandMode.OPEN), 0.0]
-            x[S["closed"]] = 0.0
+            x[L.q_upright] = X_WT[:4]  # "upright" is the orientation the object was grasped in
         if skill.payload != "keep":
             holding = 1.0 if skill.payload == "set" else 0.0
-            if x[S["holding"]] != holding:
-                x[S["holding"]] = holding
-                x[S["t_payload"]] = t
+            if x[L.holding] != holding:
+                x[L.holding] = holding
+                x[L.t_payload] = t
+        x[L.V] = self._motion(skill, x, X_WT)[0]
+
+    def _suggestion(self, context, x) -> int:
+        """The ``suggestion`` output's value after the update (see the class docstring)."""
+        mode = self._mode(x)
+        if mode == self._safe:
+            return Suggestion.STOPPED
+        if self._modes.is_free(mode):
+            return (Suggestion.HMI_STALE if self._optional(context, "hmi_stale") >= 0.5
+                    else self._applicable(context, x))
+        skill = self._skills[self._modes.skill(mode)]
+        nxt = [e.next for e in skill.exits if e.condition == "trigger"]
+        return self._library.index(nxt[0]) if nxt and nxt[0] != FREE else Suggestion.NONE
 
     def _update(self, context, next_state):
-        S = self._S
+        L = self._layout
         t = context.get_time()
         x = self._x(context).copy()
         X_WT = self._inputs["X_WT"].Eval(context)
         level = self._inputs["trigger"].Eval(context)[0]
         level = level if np.isfinite(level) else 0.0
-        trigger = level >= 0.5 and x[S["trig"]] < 0.5
-        x[S["trig"]] = level
-        mode = int(x[S["mode"]])
-        source = self._names[mode]
+        trigger = level >= 0.5 and x[L.trigger_last] < 0.5
+        x[L.trigger_last] = level
+        mode = self._mode(x)
+        source = self._modes.name(mode)
         change = None
         fault = self._optional(context, "fault")
         reset = self._optional(context, "reset") >= 0.5
         if mode == self._safe:
-            if reset and x[S["reset"]] < 0.5 and fault == 0:
-                change = (-1, "user: reset")
+            if reset and x[L.reset_last] < 0.5 and fault == 0:
+                change = (self._free_mode(x), "user: reset")
         elif fault != 0:
-            kind = {SENSOR_FAILURE: "sensor failure",
-                    ACTUATOR_FAILURE: "actuator failure"}.get(int(fault), "fault")
-            change = (self._safe, f"sensor: {kind}")
-        elif mode < 2:
+            change = (self._safe, fault_cause(fault))
+        elif self._modes.is_free(mode):
             if self._free_velocity(context) is None:
-                x[S["rejected"]] += 1
+                x[L.rejected] += 1
             if trigger:
                 k = self._applicable(context, x)
                 if k >= 0:
-                    change = (k, "user: trigger")
+                    change = (self._modes.of_skill(k), "user: trigger")
                 else:
-                    x[S["ignored"]] += 1
+                    x[L.ignored] += 1
                     message = f"trigger ignored: no skill applies in {source}"
                     next_state.get_mutable_abstract_state(self._events).set_value(
                         self.events(context) + (PlannerEvent(t, source, message),))
                     _log.info("planner: %.2f s %s", t, message)
         else:
-            skill = self._skills[mode - 2]
+            skill = self._skills[self._modes.skill(mode)]
             V, error = self._motion(skill, x, X_WT)
-            found = self._exit(context, skill, x, t, trigger, X_WT, error)
-            if found is None:
-                x[S["V"]] = V
-            else:
-                target, cause = found
-                change = (-1 if target == FREE else self._library.index(target), cause)
-        x[S["reset"]] = 1.0 if reset else 0.0
+            change = self._exit(context, skill, x, t, trigger, X_WT, error)
+            if change is None:
+                x[L.V] = V
+        x[L.reset_last] = 1.0 if reset else 0.0
         if change is not None:
-            index, cause = change
-            self._start(x, index, t, X_WT)
-            if 0 <= index < len(self._skills):
-                x[S["V"]] = self._motion(self._skills[index], x, X_WT)[0]
-            target = self._names[int(x[S["mode"]])]
+            target, cause = change
+            self._start(x, target, t, X_WT)
+            name = self._modes.name(target)
             next_state.get_mutable_abstract_state(self._records).set_value(
-                self.transitions(context) + (PlannerTransition(t, source, target, cause),))
-            _log.info("planner: %.2f s %s → %s (%s)", t, source, target, cause)
+                self.transitions(context) + (Transition(t, source, name, cause),))
+            _log.info("planner: %.2f s %s → %s (%s)", t, source, name, cause)
         # The payload is the planner's (50 Hz) output: sampled at its updates, it changes the
         # kernel's model (and invalidates its kinematics) only then.
-        x[S["fraction"]] = self._payload_fraction(x, t + self._params.period)
-        if x[S["mode"]] == self._safe:
-            x[S["suggestion"]] = -2.0
-        elif x[S["mode"]] < 2:
-            x[S["suggestion"]] = (-3.0 if self._optional(context, "hmi_stale") >= 0.5
-                                  else self._applicable(context, x))
-        else:
-            skill = self._skills[int(x[S["mode"]]) - 2]
-            nxt = [e.next for e in skill.exits if e.condition == "trigger"]
-            x[S["suggestion"]] = (self._library.index(nxt[0]) if nxt and nxt[0] != FREE
-                                  else -1.0)
+        x[L.payload_fraction] = self._payload_fraction(x, t + self._params.period)
+        x[L.suggestion] = self._suggestion(context, x)
         next_state.get_mutable_discrete_state(self._state).SetFromVector(x)
 
 
@@ -576,9 +557,3 @@ def _rotvec_matrix(aa) -> np.ndarray:
     K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
     return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
 
-
-def _grasp_name(value) -> str:
-    try:
-        return GraspState(int(round(value))).name
-    except (ValueError, OverflowError):
-        return str(value)

@@ -14,28 +14,18 @@ from pydrake.common.value import Value
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from ..hand.friction_cone_grasp_check import GraspState
 from ..hand.hand_driver import HandMode
 from ..validation import ScenarioError, check_number
-from .skills import FREE, Skill, SkillLibrary, load_library
+from .skill_machine import (WAIT, RecordLog, SkillModes, StateLayout, Transition, first_exit,
+                            hand_command)
+from .skills import Skill, SkillLibrary, load_library
 
-__all__ = ["FetchParams", "FetchSequencer", "Transition", "WAIT"]
+__all__ = ["FetchParams", "FetchSequencer"]
 
 _log = logging.getLogger(__name__)
 
-
-WAIT = "WAIT_FOR_GESTURE"
-"""Mode 0: waiting for the trigger (the user's gesture); an exit to ``free`` returns to it."""
-
-
-class Transition(typing.NamedTuple):
-    """One mode change of the sequencer: when, into which mode, and who caused it."""
-    t: float
-    mode: str
-    """The mode entered: a skill's name (or :data:`WAIT`)."""
-    cause: str
-    """``user: trigger`` (the gesture) or ``sensor: <exit> …`` (a servo's thresholds, the
-    grasp check, a timeout)."""
+_ALGORITHM = {"base_done": 2, "arm_done": 3}
+"""The servo exits and the algorithm (Mobi, Weng et al. 2022) whose thresholds they are."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -108,9 +98,9 @@ class FetchSequencer(LeafSystem):
         - hand_command
         - mode
 
-    Modes: 0 :data:`WAIT` (the library's ``free``), 1 + i the library's skill i; ``mode`` is
-    the index, :meth:`mode` the name. Every ``period`` (each transition is recorded with its
-    time and cause):
+    Modes: 0 :data:`~.skill_machine.WAIT` (the library's ``free``), 1 + i the library's skill
+    i; ``mode`` is the index, :meth:`mode` the name. Every ``period`` (each transition is
+    recorded with its time and cause):
 
     * Waiting, the ``trigger`` (the user's gesture) starts the first skill with a ``when``.
     * ``servo: base``: each valid VVS frame gives the object in the world,
@@ -127,9 +117,9 @@ class FetchSequencer(LeafSystem):
       seen the goal (two periods).
     * A skill's hand command ([HandMode, ``grasp_force``] or open) applies at its start. Its
       exits (the servos', ``grasp_valid`` / ``grasp_invalid``, ``timeout``) are checked in
-      order, each once the skill has run ``after_s`` and its condition has held ``held_s``;
-      the first that holds starts its ``next`` (``free``: waiting). A skill with an
-      ``outcome`` ends the fetch.
+      order, each once the skill has run ``after_s`` and its condition has held ``held_s``
+      (:func:`~.skill_machine.first_exit`); the first that holds starts its ``next``
+      (``free``: waiting). A skill with an ``outcome`` ends the fetch.
 
     Outside servo skills the base and arm commands are zero. A library with what the
     sequencer cannot run (a velocity, distance, orientation or payload, a ``when``
@@ -137,8 +127,9 @@ class FetchSequencer(LeafSystem):
     one-line ScenarioError.
 
     Everything the sequencer remembers is in the context (DESIGN §3): the mode and the tuple
-    of :class:`Transition` records are abstract state, the goals, the hand command, the last
-    object pose, the held-for timers and the times numeric (discrete) state; one
+    of :class:`~.skill_machine.Transition` records are abstract state, the goals, the hand
+    command, the last object pose, the held-for timers and the times named slots of one
+    discrete vector (:class:`~.skill_machine.StateLayout`); one
     unrestricted periodic event updates both. Simulating the same diagram twice gives the
     same transitions (:meth:`transitions`, :meth:`times`).
     """
@@ -151,8 +142,10 @@ class FetchSequencer(LeafSystem):
         self._library = library = library if library is not None else load_library("fetch")
         self.check_library(library)
         self._skills: list[Skill] = list(library.skills)
-        self._names = [WAIT] + library.names
-        self._first = 1 + next(i for i, s in enumerate(self._skills) if s.when is not None)
+        self._modes = SkillModes((WAIT,), library.names)
+        self._wait = self._modes.index(WAIT)
+        self._first = self._modes.of_skill(
+            next(i for i, s in enumerate(self._skills) if s.when is not None))
         self._X_BC = X_BC
         self._p_OM = np.asarray(p_OM, dtype=float)
         self._inputs = {}
@@ -161,25 +154,26 @@ class FetchSequencer(LeafSystem):
                            ("base_v_command", 2), ("base_done", 1), ("arm_V_WT_commanded", 6),
                            ("arm_done", 1), ("grasp_state", 1)):
             self._inputs[name] = self.DeclareVectorInputPort(name=name, size=size)
-        # Numeric state: [base goal (3), goal set, X_WT goal (7), t_goal (when X_WT goal was
-        #                 set; −1: not), hand command (2), t_mode, t_trigger, t_base_done,
-        #                 t_arm_done, t_done, last X_BO (7), X_BO set, held since (one per
-        #                 exit of a skill; −1: not held)]
+        # The base goal (set or not yet), the hand goal (X_WT, set at t_goal; −1: not), the
+        # hand command, when the skill started, when the trigger came, the base and the arm
+        # were done and the fetch ended (−1: not yet), the object's last pose in the base
+        # frame (seen or not yet) and since when each exit of the skill has held (−1: not).
         n = max(len(s.exits) for s in self._skills)
         identity = [1.0, 0, 0, 0, 0, 0, 0]
-        self._index = self.DeclareDiscreteState(
-            vector=np.r_[0.0, 0.0, 0.0, 0.0, identity, -1.0, float(HandMode.OPEN), 0.0, 0.0,
-                         -1, -1, -1, -1, identity, 0.0, -np.ones(n)])
-        self._S = dict(goal=slice(0, 3), goal_set=3, arm_goal=slice(4, 11), t_goal=11,
-                       hand=slice(12, 14), t_mode=14, t_trigger=15, t_base=16, t_arm=17,
-                       t_done=18, obj=slice(19, 26), obj_set=26, held=slice(27, 27 + n))
-        self._mode_index = self.DeclareAbstractState(model_value=Value[object](0))
-        self._transitions_index = self.DeclareAbstractState(model_value=Value[object](()))
+        self._layout = L = StateLayout(
+            ("goal", 3), "goal_set", ("arm_goal", 7), "t_goal", ("hand", 2), "t_enter",
+            "t_trigger", "t_base_done", "t_arm_done", "t_done", ("object", 7), "object_set",
+            ("held", n))
+        self._index = self.DeclareDiscreteState(vector=L.vector(
+            arm_goal=identity, t_goal=-1.0, hand=[float(HandMode.OPEN), 0.0], t_trigger=-1.0,
+            t_base_done=-1.0, t_arm_done=-1.0, t_done=-1.0, object=identity, held=-1.0))
+        self._mode_index = self.DeclareAbstractState(model_value=Value[object](self._wait))
+        self._transitions_index = self.DeclareAbstractState(
+            model_value=Value[object](RecordLog()))
         mode_ticket = self.abstract_state_ticket(self._mode_index)
-        S = self._S
         self._outputs = {}
-        for name, part in (("base_pose_desired", S["goal"]), ("X_WT_goal", S["arm_goal"]),
-                           ("hand_command", S["hand"])):
+        for name, part in (("base_pose_desired", L.goal), ("X_WT_goal", L.arm_goal),
+                           ("hand_command", L.hand)):
             self._outputs[name] = self.DeclareVectorOutputPort(
                 name=name, size=part.stop - part.start, calc=self._make_calc(part),
                 prerequisites_of_calc={self.xd_ticket()})
@@ -265,12 +259,17 @@ class FetchSequencer(LeafSystem):
 
     @property
     def mode_names(self) -> list[str]:
-        """Mode index → name: :data:`WAIT`, then the library's skills."""
-        return list(self._names)
+        """Mode index → name: :data:`~.skill_machine.WAIT`, then the library's skills."""
+        return self._modes.names
+
+    @property
+    def state_layout(self) -> StateLayout:
+        """The named slots of the discrete state (what a log of it holds where)."""
+        return self._layout
 
     def mode(self, context) -> str:
         """The name of the mode in ``context`` (this system's context)."""
-        return self._names[self._mode(context)]
+        return self._modes.name(self._mode(context))
 
     def outcome(self, context) -> str:
         """``success`` or ``failure`` once the fetch has ended in a final skill, else
@@ -285,10 +284,10 @@ class FetchSequencer(LeafSystem):
     def times(self, context) -> dict:
         """When the trigger came, the base servo ended done, the hand closed (the arm was
         done) and the fetch ended (s; None if not reached), from the state in ``context``."""
-        state = context.get_discrete_state(self._index).value()
-        return {name: (float(state[self._S[key]]) if state[self._S[key]] >= 0 else None)
-                for name, key in (("trigger", "t_trigger"), ("base_done", "t_base"),
-                                  ("arm_done", "t_arm"), ("done", "t_done"))}
+        state, L = context.get_discrete_state(self._index).value(), self._layout
+        return {name: (float(state[slot]) if state[slot] >= 0 else None)
+                for name, slot in (("trigger", L.t_trigger), ("base_done", L.t_base_done),
+                                   ("arm_done", L.t_arm_done), ("done", L.t_done))}
 
     def grasp_pose_in_object(self) -> RigidTransform:
         """The grasp relative to the upright object, in axes parallel to the base's: TCP at
@@ -326,8 +325,8 @@ class FetchSequencer(LeafSystem):
         return context.get_abstract_state(self._mode_index).get_value()
 
     def _skill(self, context) -> Skill | None:
-        mode = self._mode(context)
-        return self._skills[mode - 1] if mode > 0 else None
+        i = self._modes.skill(self._mode(context))
+        return self._skills[i] if i is not None else None
 
     def _make_calc(self, part):
         def calc(context, output: BasicVector):
@@ -351,7 +350,7 @@ class FetchSequencer(LeafSystem):
     def _calc_V(self, context, output: BasicVector):
         skill = self._skill(context)
         if (skill is not None and skill.servo == "arm"
-                and context.get_discrete_state(self._index).value()[self._S["t_goal"]] >= 0):
+                and context.get_discrete_state(self._index).value()[self._layout.t_goal] >= 0):
             V = self._inputs["arm_V_WT_commanded"].Eval(context)
             if np.all(np.isfinite(V)):
                 output.SetFromVector(V)
@@ -365,13 +364,14 @@ class FetchSequencer(LeafSystem):
         if (self._inputs["vvs_valid"].Eval(context)[0] >= 0.5 and np.all(np.isfinite(x))
                 and np.linalg.norm(x[:4]) > 1e-9):
             X_BO = self._X_BC.multiply(_pose(x))
-            state[self._S["obj"]] = _vector(X_BO)
-            state[self._S["obj_set"]] = 1.0
+            state[self._layout.object] = _vector(X_BO)
+            state[self._layout.object_set] = 1.0
             return X_BO
         return None
 
     def _last_object(self, state) -> RigidTransform | None:
-        return _pose(state[self._S["obj"]]) if state[self._S["obj_set"]] > 0.5 else None
+        L = self._layout
+        return _pose(state[L.object]) if state[L.object_set] > 0.5 else None
 
     def _arm_goal(self, X_BO: RigidTransform, back: float, up: float) -> np.ndarray:
         """The hand goal in the base frame: the grasp at the (upright) object, its approach
@@ -390,87 +390,69 @@ class FetchSequencer(LeafSystem):
         self._object_in_base(context, state)
         X_BO = self._last_object(state)
         if X_BO is not None:
-            state[self._S["arm_goal"]] = self._arm_goal(X_BO, skill.standoff_m, skill.lift_m)
-            state[self._S["t_goal"]] = t
+            state[self._layout.arm_goal] = self._arm_goal(X_BO, skill.standoff_m, skill.lift_m)
+            state[self._layout.t_goal] = t
 
     def _servo(self, skill: Skill, context, state, t) -> dict:
         """A period of a servo skill in ``state``; its done flag by exit kind."""
-        p, S = self._params, self._S
+        p, L = self._params, self._layout
         if skill.servo == "base":
             pose = self._inputs["base_pose"].Eval(context)
             X_BO = self._object_in_base(context, state)
-            near = (state[S["goal_set"]] > 0.5
-                    and np.linalg.norm(pose[:2] - state[S["goal"]][:2]) < p.goal_freeze_distance)
+            near = (state[L.goal_set] > 0.5
+                    and np.linalg.norm(pose[:2] - state[L.goal][:2]) < p.goal_freeze_distance)
             x_WO = self._inputs["X_WO"].Eval(context)
             if X_BO is not None and np.all(np.isfinite(x_WO)) and not near:
-                state[S["goal"]] = self.base_goal(self.upright_position(_pose(x_WO)))
-                state[S["goal_set"]] = 1.0
+                state[L.goal] = self.base_goal(self.upright_position(_pose(x_WO)))
+                state[L.goal_set] = 1.0
             return {"base_done": near and self._inputs["base_done"].Eval(context)[0] >= 0.5}
         if skill.servo == "arm":
-            if state[S["t_goal"]] < 0:
+            if state[L.t_goal] < 0:
                 self._set_arm_goal(skill, context, state, t)
             # (The servo's done flag answers the goal of two periods ago.)
-            seen = state[S["t_goal"]] >= 0 and t - state[S["t_goal"]] > 2 * p.period
+            seen = state[L.t_goal] >= 0 and t - state[L.t_goal] > 2 * p.period
             return {"arm_done": seen and self._inputs["arm_done"].Eval(context)[0] >= 0.5}
         return {}
-
-    def _condition(self, kind: str, context, flags: dict, elapsed: float) -> tuple[bool, str]:
-        """Whether the exit condition ``kind`` holds now, and the cause's detail."""
-        if kind == "timeout":
-            return True, f"after {elapsed:.2f} s"
-        if kind in ("grasp_valid", "grasp_invalid"):
-            g = self._inputs["grasp_state"].Eval(context)[0]
-            valid = bool(np.isfinite(g)) and int(round(g)) == GraspState.VALID
-            return valid == (kind == "grasp_valid"), f"({_grasp_name(g)})"
-        algorithm = {"base_done": 2, "arm_done": 3}[kind]
-        return flags.get(kind, False), f"(Algorithm {algorithm}'s thresholds)"
 
     def _exit(self, skill: Skill, context, state, t, flags) -> tuple[int, str] | None:
         """(next mode, cause) of the first exit of ``skill`` that holds, else None; updates
         the held-for timers (since when each exit's condition holds) in ``state``."""
-        S = self._S
-        elapsed = t - state[S["t_mode"]]
-        held = state[S["held"]]  # a view: written into state
-        for k, e in enumerate(skill.exits):
-            holds, detail = False, ""
-            if elapsed >= e.after_s - 1e-9:
-                holds, detail = self._condition(e.condition, context, flags, elapsed)
-            if e.held_s > 0:
-                if not holds:
-                    held[k] = -1.0
-                    continue
-                if held[k] < 0:
-                    held[k] = t
-                if t - held[k] < e.held_s - 1e-9:
-                    continue
-                detail = f"{detail} for {e.held_s:g} s"
-            if holds:
-                if e.condition == "base_done":
-                    state[S["t_base"]] = t
-                mode = 0 if e.next == FREE else 1 + self._library.index(e.next)
-                return mode, skill.cause(e, detail)
-        return None
+        L = self._layout
+
+        def sensed(kind: str) -> tuple[bool, str]:
+            return flags.get(kind, False), f"(Algorithm {_ALGORITHM[kind]}'s thresholds)"
+
+        found = first_exit(skill, t, state[L.t_enter], sensed,
+                           lambda: self._inputs["grasp_state"].Eval(context)[0],
+                           held=state[L.held])  # a view: the timers are written into state
+        if found is None:
+            return None
+        e, cause = found
+        if e.condition == "base_done":
+            state[L.t_base_done] = t
+        return self._modes.target(e.next, self._wait, self._library), cause
 
     def _start(self, mode: int, context, state, t) -> None:
         """Enters ``mode`` in ``state``: the skill's hand command, its arm goal."""
-        S = self._S
-        if self._mode(context) == 0:
-            state[S["t_trigger"]] = t
-        state[S["t_mode"]] = t
-        state[S["held"]] = -1.0
-        if mode == 0:
+        L = self._layout
+        if self._modes.is_free(self._mode(context)):
+            state[L.t_trigger] = t
+        state[L.t_enter] = t
+        state[L.held] = -1.0
+        i = self._modes.skill(mode)
+        if i is None:
             return
-        skill = self._skills[mode - 1]
+        skill = self._skills[i]
+        hand = hand_command(skill)
+        if hand is not None:
+            state[L.hand] = hand
         if skill.hand == "grasp":
-            state[S["hand"]] = [float(HandMode.GRASP), skill.grasp_force]
-            state[S["t_arm"]] = t  # the arm is done: the hand closes
-        elif skill.hand == "open":
-            state[S["hand"]] = [float(HandMode.OPEN), 0.0]
+            state[L.t_arm_done] = t  # the arm is done: the hand closes
         if skill.servo == "arm":
-            state[S["t_goal"]] = -1.0
+            state[L.t_goal] = -1.0
             self._set_arm_goal(skill, context, state, t)
         if skill.outcome != "none":
-            state[S["t_done"]] = t
+            state[L.t_done] = t
 
     def _update(self, context, next_state):
         t = context.get_time()
@@ -485,17 +467,12 @@ class FetchSequencer(LeafSystem):
             change = self._exit(skill, context, state, t, flags)
         if change is not None:
             mode, cause = change
+            source = self.mode(context)
             self._start(mode, context, state, t)
-            name = self._names[mode]
+            name = self._modes.name(mode)
             next_state.get_mutable_abstract_state(self._mode_index).set_value(mode)
             next_state.get_mutable_abstract_state(self._transitions_index).set_value(
-                self.transitions(context) + (Transition(t, name, cause),))
+                self.transitions(context) + (Transition(t, source, name, cause),))
             _log.info("fetch: %.3f s → %s (%s)", t, name, cause)
         next_state.get_mutable_discrete_state(self._index).SetFromVector(state)
 
-
-def _grasp_name(value) -> str:
-    try:
-        return GraspState(int(round(value))).name
-    except (ValueError, OverflowError):
-        return str(value)

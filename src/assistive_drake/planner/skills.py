@@ -15,13 +15,14 @@ import math
 import typing
 from pathlib import Path
 
-from ..validation import ScenarioError, check_choice, check_number
+from pydrake.common.yaml import yaml_load
 
-__all__ = ["EXIT_KINDS", "FREE", "SERVO_EXITS", "Skill", "SkillExit", "SkillLibrary",
-           "SkillWhen", "library_path", "load_library"]
+from ..typed_yaml import load_typed
+from ..validation import ScenarioError, check_choice, check_number, check_schema
+from .skill_machine import FREE, FREE_MODES, MOVE, MOVE_WITH_OBJECT
 
-FREE = "free"
-"""The target of an exit that returns to free velocity control (MOVE or MOVE_WITH_OBJECT)."""
+__all__ = ["EXIT_KINDS", "SERVO_EXITS", "Skill", "SkillExit", "SkillLibrary", "SkillWhen",
+           "library_path", "load_library"]
 
 #: Exit conditions and the cause a transition by each is recorded with.
 EXIT_KINDS = {
@@ -113,7 +114,7 @@ class Skill:
     """Checked in order every planner period; the first that holds is taken."""
 
     def check(self, where: str, key: str, names: set) -> None:
-        if not self.name or self.name in (FREE, "MOVE", "MOVE_WITH_OBJECT"):
+        if not self.name or self.name in (FREE, *FREE_MODES):
             raise ScenarioError(f"{where}: {key}.name: expected a skill name other than "
                                 f"{FREE!r}, MOVE and MOVE_WITH_OBJECT, got {self.name!r}")
         if len(self.velocity) != 3 or len(self.tilt_axis) != 3:
@@ -221,7 +222,7 @@ class SkillLibrary:
         edges = []
         for s in self.skills:
             if s.when is not None:
-                source = {True: "MOVE_WITH_OBJECT", False: "MOVE"}.get(s.when.holding, "free")
+                source = {True: MOVE_WITH_OBJECT, False: MOVE}.get(s.when.holding, FREE)
                 near = f" near {s.when.near}" if s.when.near else ""
                 edges.append((source, s.name, f"trigger{near}"))
             for e in s.exits:
@@ -245,10 +246,6 @@ def library_path(name: str) -> Path:
 
 def load_library(name: str, where: str = "") -> SkillLibrary:
     """Loads and checks a skill library (one-line ScenarioError on any mistake)."""
-    from pydrake.common.yaml import yaml_load
-
-    from ..typed_yaml import load_typed
-    from ..validation import check_schema
     path = library_path(name)
     where = where or str(path)
     if not path.is_file():

@@ -211,7 +211,8 @@ def _metrics(built: BuiltDiagram):
             float(ratio[moving].max()) if moving.any() else 0.0)
         vvs = built.part("vvs_logs").read(final).trace("vvs_valid")[0]
         out["vvs_valid_fraction"] = float(np.mean(vvs)) if vvs.size else 0.0
-        out["transitions"] = [f"{t:.2f} s {m} ({c})" for t, m, c in seq.transitions(context)]
+        out["transitions"] = [f"{r.t:.2f} s {r.target} ({r.cause})"
+                              for r in seq.transitions(context)]
         return out
 
     return metrics
