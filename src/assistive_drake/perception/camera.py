@@ -103,17 +103,44 @@ class PinholeCamera:
 
 @dataclasses.dataclass(frozen=True)
 class CameraParams:
-    """One colour camera: where it is, where it looks, its image size and field of view."""
+    """One rendered camera, aimed by a point on its optical axis; the station's
+    ``drivers.cameras.<name>`` entries are these.
+
+    The camera frame C is Drake's (z along the optical axis, x to the image's right, y down);
+    R_PC makes z point from ``position`` at ``look_at`` with x horizontal. A rectified stereo
+    pair is two cameras with the same ``position`` and ``look_at`` and ``x_offset`` of
+    ∓baseline/2: their optical axes are parallel, their centres ``baseline`` apart along x_C.
+    """
+    parent: str = "world"
+    """The frame the camera is mounted on: ``world`` or a plant frame, ``<model
+    instance>::<frame>`` (e.g. ``mobile_base::chassis``: the camera moves with that body)."""
     position: typing.List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 1.0])
-    """Optical centre in the parent frame, m."""
+    """Where the camera is aimed from, in the parent frame, m (the optical centre unless
+    ``x_offset`` moves it)."""
     look_at: typing.List[float] = dataclasses.field(default_factory=lambda: [1.0, 0.0, 1.0])
-    """A point on the optical axis, parent frame."""
+    """A point on the optical axis, parent frame, m."""
+    x_offset: float = 0.0
+    """After aiming, the optical centre moves this far along the image's x axis, m."""
     width: int = 320
     height: int = 240
     fov_y_deg: float = 30.0
-    """Vertical field of view, degrees."""
+    """Vertical field of view, degrees (square pixels)."""
+    period: float = 0.0
+    """0: the image is rendered when a consumer reads it (each samples it at its own rate,
+    e.g. the face tracker's frame period); > 0: an ``RgbdSensorDiscrete`` renders every
+    ``period`` s and holds the image (consumers then see it up to one period late)."""
+    depth: bool = False
+    """Also export ``<name>.depth_image`` (metres, ``ImageDepth32F``)."""
+    label: bool = False
+    """Also export ``<name>.label_image``."""
+    near: float = 0.05
+    """Clipping range, m."""
+    far: float = 10.0
 
     def check(self, where: str, key: str) -> None:
+        if not self.parent:
+            raise ScenarioError(f"{where}: {key}.parent: expected 'world' or a frame "
+                                f"'<model instance>::<frame>'")
         for name in ("position", "look_at"):
             value = getattr(self, name)
             if len(value) != 3:
@@ -121,17 +148,28 @@ class CameraParams:
                                     f"got {len(value)}")
             for i, x in enumerate(value):
                 check_number(where, f"{key}.{name}[{i}]", x)
-        if np.linalg.norm(np.subtract(self.look_at, self.position)) < 1e-6:
+        axis = np.subtract(self.look_at, self.position)
+        if not np.linalg.norm(axis) > 1e-6:
             raise ScenarioError(f"{where}: {key}.look_at: expected a point away from the "
                                 f"camera's position")
+        if np.linalg.norm(np.cross(axis / np.linalg.norm(axis), [0.0, 0.0, 1.0])) < 1e-6:
+            raise ScenarioError(f"{where}: {key}.look_at: the optical axis must not be "
+                                f"vertical (the image's x axis is kept horizontal)")
+        check_number(where, f"{key}.x_offset", self.x_offset, low=-2.0, high=2.0)
         for name in ("width", "height"):
             check_number(where, f"{key}.{name}", getattr(self, name), low=16, high=4096)
         check_number(where, f"{key}.fov_y_deg", self.fov_y_deg, low=1.0, high=170.0)
+        check_number(where, f"{key}.period", self.period, low=0.0, high=10.0)
+        check_number(where, f"{key}.near", self.near, low=0.0, low_open=True)
+        check_number(where, f"{key}.far", self.far, low=self.near, low_open=True)
 
     def camera(self) -> PinholeCamera:
+        """The camera model: intrinsics of the rendered images and its pose X_PC in the
+        parent frame P."""
         R = look_at_rotation(self.position, self.look_at)
+        p = np.asarray(self.position, dtype=float) + self.x_offset * R.col(0)
         return PinholeCamera(int(self.width), int(self.height), math.radians(self.fov_y_deg),
-                             RigidTransform(R, np.asarray(self.position, dtype=float)))
+                             RigidTransform(R, p))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -150,21 +188,17 @@ class StereoRigParams:
     height: int = 240
     fov_y_deg: float = 30.0
 
+    def _camera(self, x_offset: float = 0.0) -> CameraParams:
+        return CameraParams(position=self.center, look_at=self.look_at, x_offset=x_offset,
+                            width=self.width, height=self.height, fov_y_deg=self.fov_y_deg)
+
     def check(self, where: str, key: str) -> None:
-        CameraParams(self.center, self.look_at, self.width, self.height,
-                     self.fov_y_deg).check(where, key)
+        self._camera().check(where, key)
         check_number(where, f"{key}.baseline", self.baseline, low=0.0, low_open=True, high=2.0)
 
     def cameras(self) -> tuple[PinholeCamera, PinholeCamera]:
         """(left, right) cameras in the world frame."""
-        R = look_at_rotation(self.center, self.look_at)
-        x_C = R.col(0)
-        c = np.asarray(self.center, dtype=float)
-        fov = math.radians(self.fov_y_deg)
-        return tuple(
-            PinholeCamera(int(self.width), int(self.height), fov,
-                          RigidTransform(R, c + side * self.baseline / 2 * x_C))
-            for side in (-1.0, 1.0))
+        return tuple(self._camera(side * self.baseline / 2).camera() for side in (-1.0, 1.0))
 
 
 def ensure_vtk_renderer(scene_graph: SceneGraph, name: str = RENDERER_NAME) -> None:
