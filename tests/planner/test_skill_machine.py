@@ -89,11 +89,12 @@ def test_modes_table():
     assert [modes.is_free(m) for m in range(5)] == [True, True, False, False, False]
     assert [modes.skill(m) for m in range(5)] == [None, None, 0, 1, None]
     assert modes.of_skill(1) == 3 and modes.name(3) == "lift"
-    assert modes.index(SAFE_STOP) == 4
-    library = load_library("assisted")
-    waiting = SkillModes((WAIT,), library.names)
-    assert waiting.target(FREE, 0, library) == 0
-    assert waiting.target("lift", 0, library) == 1 + library.index("lift")
+    assert modes.free("MOVE_WITH_OBJECT") == 1 and modes.stop(SAFE_STOP) == 4
+    assert modes.target(FREE, 1) == 1 and modes.target("lift", 0) == 3
+    # Names are looked up in their group: a skill named like the stop mode stays a skill.
+    odd = SkillModes((WAIT,), ["SAFE_STOP", "grasp"], (SAFE_STOP,))
+    assert odd.stop(SAFE_STOP) == 3 and odd.target(SAFE_STOP, 0) == 1
+    assert odd.skill(odd.target("grasp", 0)) == 1
 
 
 def test_suggestion_and_fault_codes():

@@ -162,7 +162,7 @@ class AssistivePlanner(LeafSystem):
         self._library = library
         self._skills: list[Skill] = list(library.skills)
         self._modes = SkillModes(FREE_MODES, library.names, (SAFE_STOP,))
-        self._safe = self._modes.index(SAFE_STOP)
+        self._safe = self._modes.stop(SAFE_STOP)
         self._inputs = {}
         for name, size in (("velocity", params.dims), ("trigger", 1), ("X_WT", 7),
                            ("contact", 1), ("grasp_state", 1), ("p_WObject", 3),
@@ -389,7 +389,7 @@ class AssistivePlanner(LeafSystem):
 
     def _free_mode(self, x) -> int:
         """The free mode to return to: holding the object or not."""
-        return self._modes.index(MOVE_WITH_OBJECT if x[self._layout.holding] > 0.5 else MOVE)
+        return self._modes.free(MOVE_WITH_OBJECT if x[self._layout.holding] > 0.5 else MOVE)
 
     def _applicable(self, context, x) -> int:
         """The first skill whose ``when`` holds now (:attr:`Suggestion.NONE`: none)."""
@@ -456,7 +456,7 @@ class AssistivePlanner(LeafSystem):
         if found is None:
             return None
         e, cause = found
-        return self._modes.target(e.next, self._free_mode(x), self._library), cause
+        return self._modes.target(e.next, self._free_mode(x)), cause
 
     def _start(self, x, mode: int, t, X_WT) -> None:
         """Enters ``mode`` in ``x``: a skill's hand command, payload and start; free control and

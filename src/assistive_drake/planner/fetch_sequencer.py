@@ -143,7 +143,7 @@ class FetchSequencer(LeafSystem):
         self.check_library(library)
         self._skills: list[Skill] = list(library.skills)
         self._modes = SkillModes((WAIT,), library.names)
-        self._wait = self._modes.index(WAIT)
+        self._wait = self._modes.free(WAIT)
         self._first = self._modes.of_skill(
             next(i for i, s in enumerate(self._skills) if s.when is not None))
         self._X_BC = X_BC
@@ -430,7 +430,7 @@ class FetchSequencer(LeafSystem):
         e, cause = found
         if e.condition == "base_done":
             state[L.t_base_done] = t
-        return self._modes.target(e.next, self._wait, self._library), cause
+        return self._modes.target(e.next, self._wait), cause
 
     def _start(self, mode: int, context, state, t) -> None:
         """Enters ``mode`` in ``state``: the skill's hand command, its arm goal."""

@@ -147,13 +147,13 @@ class StateLayout:
 class SkillModes:
     """A runner's modes, index ↔ name: its ``free`` modes, then the library's ``skills`` (skill
     i is mode ``len(free) + i``), then its ``stops`` (modes outside the library and free
-    control, e.g. ``SAFE_STOP``)."""
+    control, e.g. ``SAFE_STOP``). Names are looked up in their own group, so a skill named
+    like a stop mode is still its skill."""
 
     def __init__(self, free: typing.Sequence[str], skills: typing.Sequence[str],
                  stops: typing.Sequence[str] = ()):
-        self._names = list(free) + list(skills) + list(stops)
-        self._first = len(free)
-        self._count = len(skills)
+        self._free, self._skills, self._stops = list(free), list(skills), list(stops)
+        self._names = self._free + self._skills + self._stops
 
     @property
     def names(self) -> list[str]:
@@ -163,26 +163,31 @@ class SkillModes:
     def name(self, mode: int) -> str:
         return self._names[mode]
 
-    def index(self, name: str) -> int:
-        return self._names.index(name)
+    def free(self, name: str) -> int:
+        """The free mode ``name``."""
+        return self._free.index(name)
+
+    def stop(self, name: str) -> int:
+        """The stop mode ``name``."""
+        return len(self._free) + len(self._skills) + self._stops.index(name)
 
     def is_free(self, mode: int) -> bool:
         """Whether ``mode`` is free control (no skill runs; the trigger may start one)."""
-        return mode < self._first
+        return mode < len(self._free)
 
     def skill(self, mode: int) -> int | None:
         """The library's index of the skill ``mode`` runs (None: a free or stop mode)."""
-        i = mode - self._first
-        return i if 0 <= i < self._count else None
+        i = mode - len(self._free)
+        return i if 0 <= i < len(self._skills) else None
 
     def of_skill(self, index: int) -> int:
         """The mode that runs the library's skill ``index``."""
-        return self._first + index
+        return len(self._free) + index
 
-    def target(self, name: str, free: int, library) -> int:
-        """The mode an exit to ``name`` (a skill of ``library``, or :data:`FREE`) enters;
-        ``free`` is the free mode to return to."""
-        return free if name == FREE else self.of_skill(library.index(name))
+    def target(self, name: str, free: int) -> int:
+        """The mode an exit to ``name`` (a skill, or :data:`FREE`) enters; ``free`` is the
+        free mode to return to."""
+        return free if name == FREE else self.of_skill(self._skills.index(name))
 
 
 def grasp_name(value: float) -> str:
