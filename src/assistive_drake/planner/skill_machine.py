@@ -39,8 +39,10 @@ WAIT = "WAIT_FOR_GESTURE"
 """The sequencer's free mode: waiting for the trigger (the user's gesture)."""
 
 TIME_TOLERANCE = 1e-9
-"""Slack of the ``after_s`` and ``held_s`` comparisons, s: the update times are sums of the
-period, so an exit due at k periods must not wait one period more for a rounding error."""
+"""Slack of the ``after_s`` and ``held_s`` comparisons, s: the update times are multiples of
+the period in floating point, and the time between two of them k periods apart may fall short
+of k periods by a rounding error (0.8 s at 50 Hz from 0.04 s: 0.7999999999999999 s); an exit
+due then must not wait a period more."""
 
 GRASP_EXITS = ("grasp_valid", "grasp_invalid")
 """The exit conditions on the friction-cone grasp check."""
