@@ -13,7 +13,7 @@ import argparse
 
 from common import emit
 
-from assistive_drake.safety.face_contact import CASES, face_contact_trial
+from assistive_drake.experiments.face_contact import CASES, face_contact_trial
 
 
 def main():

@@ -36,8 +36,9 @@ from pydrake.systems.primitives import ConstantVectorSource
 from assistive_drake import build_diagram, load_scenario
 from assistive_drake.drivers import Drivers, HandDriver
 from assistive_drake.drivers.hand import HandCascadeParams
-from assistive_drake.hand import GraspPlacement, HandDriverParams, HandMode
-from assistive_drake.hand.grasp_placement import run_placement
+from assistive_drake.grasp_placement import GraspPlacement
+from assistive_drake.hand import HandDriverParams, HandMode
+from assistive_drake.experiments.placement import run_placement
 from assistive_drake.scenario import BottleConfig, Scenario
 from assistive_drake.scenarios.grasp import CONTACT_MODELS, start_posture
 from assistive_drake.station import add_station
@@ -114,8 +115,8 @@ def _stack_alone(cascade, x_hand, tau_contact):
     from assistive_drake.drivers.hand import add_finger_loop
     from assistive_drake.hand import FrictionConeGraspCheck, HandDriver as Planner
     from assistive_drake.hand import HandKinematics
-    from assistive_drake.station import make_parser
-    kin = HandKinematics("package://assistive_drake/hand5.sdf", make_parser)
+    from assistive_drake.robot_plant import make_parser
+    kin = HandKinematics("package://assistive_drake/hand5.sdf")
     builder = DiagramBuilder()
     state = builder.AddSystem(ConstantVectorSource(x_hand))
     contact = builder.AddSystem(ConstantVectorSource(tau_contact))

@@ -23,7 +23,8 @@ from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource
 from assistive_drake import build_diagram, load_scenario
 from assistive_drake.drivers import Drivers
 from assistive_drake.scenarios import slip
-from assistive_drake.station import BOTTLE_RADIUS_M, make_station
+from assistive_drake.bottle import BOTTLE_RADIUS_M
+from assistive_drake.station import make_station
 
 
 def run(diagram, context, duration):

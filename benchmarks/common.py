@@ -8,7 +8,8 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from assistive_drake.station import make_robot_plant, make_station
+from assistive_drake.robot_plant import make_robot_plant
+from assistive_drake.station import make_station
 
 
 def emit(**fields):

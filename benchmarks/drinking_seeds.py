@@ -16,7 +16,7 @@ import statistics
 from common import emit
 
 from assistive_drake import build_diagram, load_scenario, simulate
-from assistive_drake.assisted_task import apply_arguments
+from assistive_drake.tasks.assisted_task import apply_arguments
 
 KEYS = ("success", "task_complete", "task_time_s", "assistive_fraction", "triggers",
         "ignored_triggers", "grasp_attempts", "failed_grasps", "dropped", "knocked_over",

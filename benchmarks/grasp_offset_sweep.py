@@ -20,10 +20,11 @@ import numpy as np
 from assistive_drake import build_diagram, load_scenario
 from assistive_drake.analysis import save_figure
 from assistive_drake.analysis.grasp_plots import plot_offset_sweep
-from assistive_drake.hand.grasp_placement import GraspPlacement, run_placement
+from assistive_drake.grasp_placement import GraspPlacement
+from assistive_drake.experiments.placement import run_placement
 from assistive_drake.hand.grasp_truth import bottle_in_hand
 from assistive_drake.scenarios.grasp import CONTACT_MODELS
-from assistive_drake.station import BOTTLE_HEIGHT_M
+from assistive_drake.bottle import BOTTLE_HEIGHT_M
 
 
 def emit(**fields):

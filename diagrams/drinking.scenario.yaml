@@ -6,7 +6,7 @@
 # mouth, release above the table.
 #   assistive-drake run drinking            → out/drinking/{replay.html,timeline.png,metrics.json}
 description: the drinking task (simulated BCI participant, assistive planner)
-diagram: drinking
+diagram: assisted_task
 directives:
 - add_directives:
     file: package://assistive_drake/drinking.dmd.yaml
@@ -78,7 +78,29 @@ planner:
 task:
   object: bottle
   start_distance: 0.15                    # m: the open hand starts behind the bottle
-  place_tolerance_m: 0.04
+  # The simulated participant's sub-goals, for each skill library (Vogel et al. 2015, §6.3):
+  # each is done when the planner enters an `until` mode (or the TCP is `at_m` from the
+  # goal, or it has lasted `for_s`); `cue`: trigger once at the goal.
+  subgoals:
+    assisted:
+    - {name: "align with the bottle, trigger the grasp", goal: object, until: [lift]}
+    - {name: "bring it to the mouth, trigger the drink", goal: mouth, until: [drink_tilt]}
+    - {name: "drink, then trigger back", goal: mouth, wait_s: 8.0,
+       until: [drink_untilt, back_off]}
+    - {name: "move above the table, trigger the release", goal: place, until: [release]}
+    - {name: "done: rest", goal: here, cue: false}
+    manual:                               # no assistance: the trigger toggles the hand
+    - {name: "align with the bottle, close the hand", goal: object, until: [hold]}
+    - {name: "lift it and bring it to the mouth", goal: mouth, cue: false, at_m: 0.03}
+    - {name: "hold it there (no drink skill: it stays upright)", goal: mouth, cue: false,
+       for_s: 8.0}
+    - {name: "put it back on the table, open the hand", goal: place, until: [open]}
+    - {name: "done: rest", goal: here, cue: false}
+  success:                                # besides: every sub-goal reached, nothing dropped
+    place_tolerance_m: 0.04               # m: the bottle back where it stood
+    max_tilt_deg: 10.0                    # upright
+    rest_height_m: 0.02                   # standing on the table, not held above it
+    hand_open: true
 perception:
   face_tracker: false                     # true: the mouth from the stereo face tracker
 simulation:

@@ -7,7 +7,7 @@
 # 13.0 s (0.4 m/s for 0.2 s).
 #   assistive-drake run drinking_face
 base: drinking
-diagram: drinking
+diagram: assisted_task
 description: the drinking task, mouth from the stereo face tracker, a sudden head motion
 directives:
 - add_directives:

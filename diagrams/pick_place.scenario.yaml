@@ -5,7 +5,7 @@
 # (pick_place.dmd.yaml) and station.
 #   assistive-drake run pick_place [--assistance off] [--hmi ideal]
 description: pick and place the glass (simulated BCI participant, assistive planner)
-diagram: pick_place
+diagram: assisted_task
 directives:
 - add_directives:
     file: package://assistive_drake/pick_place.dmd.yaml
@@ -72,7 +72,20 @@ task:
   start_distance: 0.15                    # m: the open hand starts behind the glass
   grasp_height: 0.03                      # m above the glass's centre: the hand clears the table
   place_offset: [-0.05, 0.25, 0.0]        # m: the goal target, from where the glass stands
-  place_tolerance_m: 0.04
+  subgoals:                               # the simulated participant's, per skill library
+    assisted:
+    - {name: "align with the object, trigger the grasp", goal: object, until: [lift]}
+    - {name: "move above the goal, trigger the release", goal: place, until: [release]}
+    - {name: "done: rest", goal: here, cue: false}
+    manual:                               # no assistance: the trigger toggles the hand
+    - {name: "align with the object, close the hand", goal: object, until: [hold]}
+    - {name: "carry it to the goal, open the hand", goal: place, until: [open]}
+    - {name: "done: rest", goal: here, cue: false}
+  success:                                # besides: every sub-goal reached, nothing dropped
+    place_tolerance_m: 0.04               # m: on the goal target
+    max_tilt_deg: 10.0
+    rest_height_m: 0.02
+    hand_open: true
 simulation:
   duration: 90.0                          # s at most: the run ends when the task is done
   seed: 0

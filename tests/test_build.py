@@ -5,8 +5,9 @@ import dataclasses
 import pytest
 
 from assistive_drake.build import build_diagram
-from assistive_drake.scenario import ScenarioError, load_scenario
-from assistive_drake.scenarios import available_diagrams
+from assistive_drake.scenario import ScenarioError
+from assistive_drake.scenario_files import load_scenario
+from assistive_drake.scenario_files import available_diagrams
 
 
 def test_scene_builds_with_named_systems(scene):
@@ -27,7 +28,7 @@ def test_unknown_diagram_is_a_scenario_error(scene, tmp_path):
     bad = dataclasses.replace(scene, diagram="juggling")
     with pytest.raises(ScenarioError, match="diagram: expected one of .*scene.*'juggling'"):
         build_diagram(bad)
-    assert "drinking" in available_diagrams()
+    assert "assisted_task" in available_diagrams() and "drinking" not in available_diagrams()
     path = tmp_path / "juggling.scenario.yaml"
     path.write_text("diagram: juggling\n")
     with pytest.raises(ScenarioError, match=f"^{path}: diagram: expected one of"):

@@ -43,7 +43,7 @@ def test_run_writes_replay(tmp_path):
 
 def test_bad_scenario_exits_2_with_one_line(tmp_path):
     bad = tmp_path / "bad.scenario.yaml"
-    bad.write_text("diagram: drinking\nsimulation: {duraton: 1}\n")
+    bad.write_text("diagram: assisted_task\nsimulation: {duraton: 1}\n")
     proc = subprocess.run(CLI + ["run", str(bad)], capture_output=True, text=True)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()

@@ -8,7 +8,7 @@ import pytest
 
 from assistive_drake.cli import main
 from assistive_drake.commands import bench
-from assistive_drake.scenario import available_scenarios
+from assistive_drake.scenario_files import available_scenarios
 
 
 @pytest.mark.slow

@@ -281,7 +281,7 @@ def test_period_map_of_the_kernel_rig_is_the_kernel_tests_linearisation():
 
 def _reach_at_rest():
     from assistive_drake.build import build_diagram
-    from assistive_drake.scenario import load_scenario
+    from assistive_drake.scenario_files import load_scenario
     scenario = load_scenario("reach")
     scenario = dataclasses.replace(scenario, profile=[  # at rest: no commanded motion
         dataclasses.replace(segment, velocity=[0.0] * 3, angular_velocity=[0.0] * 3)

@@ -20,9 +20,10 @@ from assistive_drake.control import (CartesianImpedanceParams, DesiredPoseIntegr
 from assistive_drake.drivers import ArmDriver, ControlKernelParams, Drivers, HandDriver
 from assistive_drake.drivers.hand import HandCascadeParams
 from assistive_drake.hand import GraspPayload, GraspState, HandMode
-from assistive_drake.hand.grasp_placement import GraspPlacement, placement_poses, solve_arm_ik
+from assistive_drake.grasp_placement import GraspPlacement, placement_poses, solve_arm_ik
 from assistive_drake.parts import add_logs, finish
-from assistive_drake.scenario import BOTTLE_FILL_MASS_KG, BottleConfig, Scenario
+from assistive_drake.bottle import BOTTLE_FILL_MASS_KG
+from assistive_drake.scenario import BottleConfig, Scenario
 from assistive_drake.station import add_station
 
 APPROACH_M, SPEED = 0.095, 0.25            # m, m/s

@@ -7,7 +7,7 @@ import json
 import pytest
 
 from assistive_drake import build_diagram, load_scenario
-from assistive_drake.scenario import available_scenarios
+from assistive_drake.scenario_files import available_scenarios
 from assistive_drake.safety import FaultConfig
 from assistive_drake.simulate import simulate
 from assistive_drake.validation import ScenarioError

@@ -5,10 +5,10 @@ import dataclasses
 import pytest
 from pydrake.multibody.plant import MultibodyPlantConfig
 
-from assistive_drake.scenario import (Scenario, ScenarioError, available_scenarios,
-                                      load_scenario)
+from assistive_drake.scenario import Scenario, ScenarioError
+from assistive_drake.scenario_files import available_diagrams, available_scenarios, load_scenario
 
-GOOD_DIRECTIVES = """diagram: drinking
+GOOD_DIRECTIVES = """diagram: assisted_task
 directives:
 - add_directives:
     file: package://assistive_drake/drinking.dmd.yaml
@@ -22,7 +22,7 @@ BAD_FILES = [
      ["simulation.duraton: unknown key", "duration"]),
     ("unknown_plant_config_key", GOOD_DIRECTIVES + "plant_config: {time_stpe: 0.001}\n",
      ["plant_config.time_stpe: unknown key", "time_step"]),
-    ("unknown_directive", "diagram: drinking\ndirectives:\n- add_modle: {name: x, file: y.sdf}\n",
+    ("unknown_directive", "diagram: assisted_task\ndirectives:\n- add_modle: {name: x, file: y.sdf}\n",
      ["directives[0].add_modle: unknown key", "add_model"]),
     ("float_is_text", GOOD_DIRECTIVES + "simulation: {duration: ten}\n",
      ["simulation.duration: expected a number", "'ten'"]),
@@ -32,21 +32,21 @@ BAD_FILES = [
      ["recording.html: expected true or false", "3"]),
     ("section_is_scalar", GOOD_DIRECTIVES + "simulation: 3\n",
      ["simulation: expected a mapping (SimulationConfig)"]),
-    ("directives_not_list", "diagram: drinking\ndirectives: {add_model: 1}\n",
+    ("directives_not_list", "diagram: assisted_task\ndirectives: {add_model: 1}\n",
      ["directives: expected a list"]),
-    ("joint_position_is_text", """diagram: drinking
+    ("joint_position_is_text", """diagram: assisted_task
 directives:
 - add_model:
     name: arm7
     file: package://assistive_drake/arm7.sdf
     default_joint_positions: {joint1: [up]}
 """, ["directives[0].add_model.default_joint_positions.joint1: expected a number"]),
-    ("missing_model_file", "diagram: drinking\ndirectives:\n- add_model: {name: x, "
+    ("missing_model_file", "diagram: assisted_task\ndirectives:\n- add_model: {name: x, "
      "file: package://assistive_drake/no_such_robot.sdf}\n",
      ["directives[0].add_model.file: model file", "no_such_robot.sdf", "not found"]),
-    ("missing_directives_file", "diagram: drinking\ndirectives:\n- add_directives: {file: nowhere.dmd.yaml}\n",
+    ("missing_directives_file", "diagram: assisted_task\ndirectives:\n- add_directives: {file: nowhere.dmd.yaml}\n",
      ["directives[0].add_directives.file: model file", "nowhere.dmd.yaml", "not found"]),
-    ("unknown_package", "diagram: drinking\ndirectives:\n- add_model: {name: x, file: package://drake_models/x.sdf}\n",
+    ("unknown_package", "diagram: assisted_task\ndirectives:\n- add_model: {name: x, file: package://drake_models/x.sdf}\n",
      ["directives[0].add_model.file", "unknown package 'drake_models'"]),
     ("negative_duration", GOOD_DIRECTIVES + "simulation: {duration: -1}\n",
      ["simulation.duration: expected a finite number > 0", "-1"]),
@@ -58,7 +58,7 @@ directives:
      ["plant_config.discrete_contact_approximation: expected one of sap", "'fast'"]),
     ("bad_fill", GOOD_DIRECTIVES + "bottle: {fill: overflowing}\n",
      ["bottle.fill: expected one of empty, half, full", "'overflowing'"]),
-    ("diagram_not_text", GOOD_DIRECTIVES + "diagram: [drinking]\n",
+    ("diagram_not_text", GOOD_DIRECTIVES + "diagram: [assisted_task]\n",
      ["diagram: expected a string"]),
     ("negative_gain", GOOD_DIRECTIVES + "drivers: {arm: {hold: {damping: [1, -2]}}}\n",
      ["drivers.arm.hold.damping[1]: expected a finite number >= 0", "-2"]),
@@ -72,9 +72,9 @@ directives:
      ["drivers.arm: expected exactly one of kernel, hold, got kernel, hold"]),
     ("no_driver_kind", GOOD_DIRECTIVES + "drivers: {hand: {model_instance: hand5}}\n",
      ["drivers.hand: expected exactly one of cascade, hold, got none"]),
-    ("no_diagram", "directives: []\n", ["diagram: required (one of", "drinking"]),
+    ("no_diagram", "directives: []\n", ["diagram: required (one of", "assisted_task"]),
     ("old_layout_kernel", GOOD_DIRECTIVES + "kernel: {}\n", ["kernel: unknown key"]),
-    ("no_directives", "diagram: drinking\nsimulation: {duration: 1}\n",
+    ("no_directives", "diagram: assisted_task\nsimulation: {duration: 1}\n",
      ["directives: expected at least one model directive"]),
     ("not_yaml", "simulation: [1, 2\nrecording: 3\n", ["not valid YAML"]),
     ("top_is_list", "- 1\n- 2\n", ["expected a mapping of scenario keys"]),
@@ -98,8 +98,8 @@ def test_bad_file_gives_one_line_error(tmp_path, case, body, fragments):
 
 def test_drinking_loads_typed():
     s = load_scenario("drinking")
-    assert isinstance(s, Scenario) and type(s).__name__ == "DrinkingScenario"
-    assert s.name == "drinking" and s.diagram == "drinking"
+    assert isinstance(s, Scenario) and type(s).__name__ == "AssistedTaskScenario"
+    assert s.name == "drinking" and s.diagram == "assisted_task"
     assert isinstance(s.plant_config, MultibodyPlantConfig)
     assert s.plant_config.time_step == 0.001
     assert s.plant_config.discrete_contact_approximation == "sap"
@@ -183,12 +183,11 @@ def _dataclasses_in(schema, seen):
                 yield from _dataclasses_in(arg, seen)
 
 
-@pytest.mark.parametrize("diagram", __import__(
-    "assistive_drake.scenarios", fromlist=["available_diagrams"]).available_diagrams())
+@pytest.mark.parametrize("diagram", available_diagrams())
 def test_schemas_have_real_field_types(diagram):
     """yaml_load_typed reads dataclass field types as written: a module with
     `from __future__ import annotations` would turn them into strings and break loading."""
-    from assistive_drake.scenarios import diagram_module
+    from assistive_drake.scenario_files import diagram_module
     schema = diagram_module(diagram).SCHEMA
     assert issubclass(schema, Scenario)
     for owner, f in _dataclasses_in(schema, set()):

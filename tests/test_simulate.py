@@ -133,7 +133,7 @@ def test_same_built_diagram_twice_gives_identical_metrics(name, duration, keys):
     """Nothing of a run is kept on the Python objects (reach: the control kernel's integrator,
     observer and detector, its cache entries): a second simulate() of the same BuiltDiagram
     starts from its default context and ends where the first did."""
-    from assistive_drake.scenario import load_scenario
+    from assistive_drake.scenario_files import load_scenario
     built = build_diagram(load_scenario(name))
     first = simulate(built, duration, progress=False, record=False)
     second = simulate(built, duration, progress=False, record=False)
@@ -197,7 +197,7 @@ def test_a_body_that_falls_out_of_the_world_ends_the_run_with_its_reason():
     """Nothing falls forever: the grasp scene's bottle started 2 m below the floor ends the
     run at its first chunk, the metrics say why, and success is false."""
     from pydrake.math import RigidTransform
-    from assistive_drake.scenario import load_scenario
+    from assistive_drake.scenario_files import load_scenario
     s = load_scenario("grasp")
     s = dataclasses.replace(s, recording=dataclasses.replace(s.recording, html=False))
     built = build_diagram(s)

@@ -4,9 +4,10 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import DiagramBuilder
 
-from assistive_drake.scenario import BOTTLE_FILL_MASS_KG
-from assistive_drake.station import (add_station, bottle_spatial_inertia, make_robot_plant,
-                                     robot_state_permutation)
+from assistive_drake.bottle import BOTTLE_FILL_MASS_KG
+from assistive_drake.station import add_station
+from assistive_drake.bottle import bottle_spatial_inertia
+from assistive_drake.robot_plant import make_robot_plant, robot_state_permutation
 
 
 @pytest.fixture(scope="module")

@@ -13,7 +13,7 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 
 from assistive_drake import load_scenario
 from assistive_drake.control import ArmControlKernelParams, CollisionDetectorParams
-from assistive_drake.scenarios import available_diagrams
+from assistive_drake.scenario_files import available_scenarios
 from assistive_drake.typed_yaml import load_typed, replace_nested
 
 
@@ -93,7 +93,7 @@ def _dataclasses_in(value, path="scenario"):
             yield from _dataclasses_in(x, f"{path}.{k}")
 
 
-@pytest.mark.parametrize("name", sorted(set(available_diagrams()) | {"drinking_face"}))
+@pytest.mark.parametrize("name", available_scenarios())
 def test_every_section_of_a_shipped_scenario_is_frozen(name):
     scenario = load_scenario(name)
     sections = list(_dataclasses_in(scenario))

@@ -95,7 +95,7 @@ def _register_commands(sub) -> None:
 def _scenario_options(scenario, extra: list[str]):
     """Parses the options the scenario's diagram module adds to ``run`` (exit 2 if bad);
     returns the scenario with them applied (a new one: a loaded scenario is never mutated)."""
-    from .scenarios import diagram_module
+    from .scenario_files import diagram_module
     module = diagram_module(scenario.diagram, scenario.source)
     parser = argparse.ArgumentParser(prog=f"assistive-drake run {scenario.name}",
                                      description=f"Options of the {scenario.diagram} diagram.")
@@ -115,7 +115,7 @@ def _cmd_run(args) -> int:
 
     from .analysis import save_figure
     from .build import build_diagram
-    from .scenario import load_scenario
+    from .scenario_files import load_scenario
     from .simulate import simulate, write_html, write_metrics
 
     scenario = load_scenario(args.name)
@@ -192,7 +192,7 @@ def _write_svg(dot_text: str, target: Path) -> Path | None:
 
 def _cmd_render(args) -> int:
     from .build import build_diagram
-    from .scenario import load_scenario
+    from .scenario_files import load_scenario
 
     scenario = load_scenario(args.name)
     built = build_diagram(scenario)
@@ -219,7 +219,7 @@ def _cmd_render(args) -> int:
 
 
 def _cmd_list(args) -> int:
-    from .scenario import available_scenarios, load_scenario
+    from .scenario_files import available_scenarios, load_scenario
     for name in available_scenarios():
         print(f"{name:16s} {load_scenario(name).description}")
     return 0

@@ -1,4 +1,5 @@
-"""Where the package's data lives: the models and the scenario files.
+"""Where the package's data lives (the models and the scenario files), and how
+``package://assistive_drake/...`` URLs resolve to it.
 
 In a wheel they are package data (``assistive_drake/models``, ``assistive_drake/diagrams``);
 in an editable install or a source checkout they are the top-level ``models/`` and
@@ -6,6 +7,8 @@ in an editable install or a source checkout they are the top-level ``models/`` a
 """
 
 from pathlib import Path
+
+from pydrake.multibody.parsing import PackageMap
 
 _PACKAGE_DIR = Path(__file__).resolve().parent
 _REPO_DIR = _PACKAGE_DIR.parents[1]
@@ -33,3 +36,24 @@ def diagrams_dir() -> Path:
 def package_xml() -> Path:
     """The ``package.xml`` that maps ``package://assistive_drake/`` to :func:`models_dir`."""
     return models_dir() / "package.xml"
+
+
+def package_map() -> PackageMap:
+    """A PackageMap that resolves ``package://assistive_drake/...`` to our models."""
+    packages = PackageMap.MakeEmpty()  # no remote packages: nothing is downloaded at run time
+    packages.AddPackageXml(str(package_xml()))
+    return packages
+
+
+def resolve_url(url: str, base_dir: Path) -> Path:
+    """Resolves ``package://``, ``file://`` or a path relative to ``base_dir``."""
+    if url.startswith("package://"):
+        package, _, rest = url[len("package://"):].partition("/")
+        packages = package_map()
+        if not packages.Contains(package):
+            raise FileNotFoundError(f"unknown package '{package}' (only assistive_drake's own "
+                                    f"models are available, nothing is downloaded)")
+        return Path(packages.GetPath(package)) / rest
+    if url.startswith("file://"):
+        return Path(url[len("file://"):])
+    return (base_dir / url).resolve()

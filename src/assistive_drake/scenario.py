@@ -1,11 +1,11 @@
-"""Typed scenario files: ``diagrams/<name>.scenario.yaml`` → :class:`Scenario`.
+"""The scenario schema: what every scenario file has, as a frozen dataclass (:class:`Scenario`).
 
 A scenario says which models make up the scene (Drake model directives), how the plant is
-configured, the parameters of every system, and how long to simulate and what to record.
-Files are built into frozen dataclasses by :func:`~assistive_drake.typed_yaml.load_typed`
-after a validation pass that turns every mistake (unknown key, wrong type, missing model file,
-bad number) into a one-line :class:`ScenarioError` naming the file, the key and what was
-expected. A loaded scenario is never changed: derive another with ``dataclasses.replace``.
+configured, what drives each model instance, the faults, and how long to simulate and what to
+record; a diagram's schema derives from :class:`Scenario` and adds its own keys. Reading the
+files (``base:`` merging, the typed load) is :mod:`assistive_drake.scenario_files`;
+:func:`check_scenario` is the value check every scenario takes. A loaded scenario is never
+changed: derive another with ``dataclasses.replace``.
 """
 
 
@@ -15,23 +15,20 @@ import typing
 from pathlib import Path
 
 import numpy as np
-from pydrake.common.yaml import yaml_load
-from pydrake.multibody.parsing import ModelDirective, PackageMap
+from pydrake.multibody.parsing import ModelDirective
 from pydrake.multibody.plant import MultibodyPlantConfig
 
 from .drivers import Drivers
 from .safety import FaultConfig, JointHealthParams, check_faults
-from .resources import diagrams_dir, package_xml
-from .typed_yaml import load_typed
-from .validation import ScenarioError, check_choice, check_number, check_schema
+from .bottle import BOTTLE_FILL_MASS_KG
+from .resources import resolve_url
+from .validation import ScenarioError, check_choice, check_number
 
 __all__ = [
     "BottleConfig", "RecordingConfig", "Scenario", "ScenarioError", "SimulationConfig",
-    "available_scenarios", "load_scenario", "scenario_path",
+    "check_scenario",
 ]
 
-#: Liquid fill of the 0.5 L bottle → total mass in kg (PET shell with cap: 0.05 kg).
-BOTTLE_FILL_MASS_KG = {"empty": 0.05, "half": 0.30, "full": 0.55}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -72,8 +69,9 @@ class Scenario:
     """Defaults to the file's stem (``drinking`` for ``drinking.scenario.yaml``)."""
     description: str = ""
     diagram: str = ""
-    """Required: which module of :mod:`assistive_drake.scenarios` defines the schema and
-    wires the diagram (``drinking`` → ``assistive_drake/scenarios/drinking.py``)."""
+    """Required: the diagram that defines the schema and wires it
+    (:func:`assistive_drake.scenario_files.available_diagrams`: ``assisted_task``, ``reach``,
+    ``grasp``, ...)."""
     directives: typing.List[ModelDirective] = dataclasses.field(default_factory=list)
     plant_config: MultibodyPlantConfig = dataclasses.field(
         default_factory=_default_plant_config)
@@ -88,121 +86,16 @@ class Scenario:
     health: typing.Optional[JointHealthParams] = None
     """The arm's joint health monitor in the station (none: no monitor)."""
     source: str = ""
-    """Path of the file it was loaded from (set by :func:`load_scenario`, not in the file)."""
+    """Path of the file it was loaded from (set by
+    :func:`~assistive_drake.scenario_files.load_scenario`, not in the file)."""
 
     def rng(self) -> np.random.Generator:
         """The run's random generator, seeded by ``simulation.seed``."""
         return np.random.default_rng(self.simulation.seed)
 
 
-_SUFFIX = ".scenario.yaml"
-
-
-def available_scenarios() -> list[str]:
-    """Names of the scenarios shipped in ``diagrams/``."""
-    return sorted(p.name[:-len(_SUFFIX)] for p in diagrams_dir().glob("*" + _SUFFIX))
-
-
-def scenario_path(name_or_path: str | Path) -> Path:
-    """The file of a scenario given by name (``drinking``) or by path."""
-    text = str(name_or_path)
-    if text.endswith((".yaml", ".yml")) or "/" in text or Path(text).is_file():
-        path = Path(text)
-        if not path.is_file():
-            raise ScenarioError(f"{path}: scenario file not found")
-        return path
-    path = diagrams_dir() / f"{text}{_SUFFIX}"
-    if not path.is_file():
-        known = ", ".join(available_scenarios()) or "none"
-        raise ScenarioError(f"unknown scenario '{text}' (known: {known})")
-    return path
-
-
-def _merge(base: dict, over: dict) -> dict:
-    """``over`` on top of ``base``: mappings merge key by key, anything else replaces, and a
-    key set to null is removed (e.g. ``hand: {cascade: null, hold: {}}``)."""
-    out = dict(base)
-    for key, value in over.items():
-        if value is None:
-            out.pop(key, None)
-        elif isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = _merge(out[key], value)
-        else:
-            out[key] = value
-    return out
-
-
-def _read_raw(path: Path, chain: tuple = ()) -> tuple[dict, bool]:
-    """The file's mapping, on top of its ``base:`` scenario's (recursively); and whether a
-    base was merged."""
-    where = str(path)
-    try:
-        raw = yaml_load(data=path.read_text())
-    except Exception as e:  # the YAML parser's messages span several lines
-        first = " ".join(str(e).split())
-        raise ScenarioError(f"{where}: not valid YAML: {first}") from None
-    if raw is None:
-        raw = {}
-    if not isinstance(raw, dict):
-        raise ScenarioError(f"{where}: expected a mapping of scenario keys at the top level")
-    if "base" not in raw:
-        return raw, False
-    base = raw.pop("base")
-    check_schema(str, base, where, path="base")
-    relative = path.parent / base
-    try:
-        base_path = scenario_path(relative if relative.is_file() else base)
-    except ScenarioError as e:
-        raise ScenarioError(f"{where}: base: {e}") from None
-    if base_path.resolve() in chain + (path.resolve(),):
-        raise ScenarioError(f"{where}: base: {base!r} leads back to this file")
-    base_raw, _ = _read_raw(base_path, chain + (path.resolve(),))
-    for key in ("name", "description"):
-        base_raw.pop(key, None)
-    return _merge(base_raw, raw), True
-
-
-def load_scenario(name_or_path: str | Path) -> Scenario:
-    """Loads and validates a scenario by name (``"drinking"``) or file path.
-
-    A file may start from another scenario: ``base: drinking`` (a shipped name, or a path
-    relative to the file) takes that file's keys and puts this file's on top (mappings
-    merge key by key, lists and numbers replace, ``null`` removes a key; relative paths in
-    either resolve against this file's folder).
-
-    Raises:
-        ScenarioError: one line naming the file, the key and what was expected.
-    """
-    path = scenario_path(name_or_path)
-    where = str(path)
-    raw, _ = _read_raw(path)
-    if "source" in raw:
-        raise ScenarioError(f"{where}: source: set by load_scenario, not allowed in the file")
-    if "diagram" not in raw:
-        from .scenarios import available_diagrams
-        raise ScenarioError(f"{where}: diagram: required (one of "
-                            f"{', '.join(available_diagrams())})")
-    diagram = raw["diagram"]
-    check_schema(str, diagram, where, path="diagram")
-    from .scenarios import diagram_module  # the per-diagram modules import this one
-    module = diagram_module(diagram, where)
-    schema = module.SCHEMA
-    check_schema(schema, raw, where, path="")
-    try:
-        scenario = load_typed(schema, raw)
-    except Exception as e:
-        raise ScenarioError(f"{where}: {' '.join(str(e).split())}") from None
-    name = scenario.name or (path.name[:-len(_SUFFIX)] if path.name.endswith(_SUFFIX)
-                             else path.stem)
-    scenario = dataclasses.replace(scenario, source=where, name=name)
-    _check_values(scenario, where)
-    check = getattr(module, "check", None)
-    if check is not None:
-        check(scenario, where)
-    return scenario
-
-
-def _check_values(s: Scenario, where: str) -> None:
+def check_scenario(s: Scenario, where: str) -> None:
+    """The value checks every scenario takes (one-line ScenarioError), whatever its diagram."""
     check_number(where, "simulation.duration", s.simulation.duration, low=0.0, low_open=True)
     check_number(where, "simulation.target_realtime_rate", s.simulation.target_realtime_rate,
                  low=0.0)
@@ -223,27 +116,6 @@ def _check_values(s: Scenario, where: str) -> None:
     if not s.directives:
         raise ScenarioError(f"{where}: directives: expected at least one model directive")
     _check_directive_files(s.directives, where, Path(where).parent)
-
-
-def package_map() -> PackageMap:
-    """A PackageMap that resolves ``package://assistive_drake/...`` to our models."""
-    packages = PackageMap.MakeEmpty()  # no remote packages: nothing is downloaded at run time
-    packages.AddPackageXml(str(package_xml()))
-    return packages
-
-
-def resolve_url(url: str, base_dir: Path) -> Path:
-    """Resolves ``package://``, ``file://`` or a path relative to ``base_dir``."""
-    if url.startswith("package://"):
-        package, _, rest = url[len("package://"):].partition("/")
-        packages = package_map()
-        if not packages.Contains(package):
-            raise FileNotFoundError(f"unknown package '{package}' (only assistive_drake's own "
-                                    f"models are available, nothing is downloaded)")
-        return Path(packages.GetPath(package)) / rest
-    if url.startswith("file://"):
-        return Path(url[len("file://"):])
-    return (base_dir / url).resolve()
 
 
 def _check_directive_files(directives, where: str, base_dir: Path) -> None:

@@ -145,7 +145,7 @@ def load_study(name_or_path: str) -> Study:
                                 name=path.name.removesuffix(_SUFFIX).removesuffix(".yaml"))
     study.check(where)
     scenario = _scenario_source(study)
-    from .scenario import load_scenario
+    from .scenario_files import load_scenario
     s = load_scenario(scenario)
     if s.diagram not in ("drinking", "pick_place"):
         raise ScenarioError(f"{where}: scenario: a study runs task scenarios (drinking, "
@@ -181,8 +181,8 @@ def _cell_scenario(spec: TrialSpec):
     """The scenario of one trial: the cell's conditions and seed applied (a new object)."""
     import argparse
 
-    from .assisted_task import apply_arguments
-    from .scenario import load_scenario
+    from .tasks.assisted_task import apply_arguments
+    from .scenario_files import load_scenario
     cell = dict(spec.cell)
     s = load_scenario(spec.scenario)
     s = dataclasses.replace(s, simulation=dataclasses.replace(s.simulation, seed=spec.seed),
@@ -230,7 +230,7 @@ def run_trial(spec: TrialSpec) -> dict:
 
 
 def _hash(scenario: str) -> str:
-    from .scenario import scenario_path
+    from .scenario_files import scenario_path
     try:
         return hashlib.sha256(scenario_path(scenario).read_bytes()).hexdigest()[:12]
     except (OSError, ScenarioError):
@@ -260,7 +260,7 @@ def _calibrate(job: _Calibration) -> str:
 
 def trial_specs(study: Study, out: Path, trials_per_cell: int | None = None):
     """(trial specs, calibrations they need) of the study, in its order."""
-    from .scenario import load_scenario
+    from .scenario_files import load_scenario
     scenario = _scenario_source(study)
     base = load_scenario(scenario)
     n = trials_per_cell or study.trials_per_cell

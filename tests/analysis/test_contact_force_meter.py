@@ -8,7 +8,7 @@ from assistive_drake.analysis.contact_force_meter import ContactForceMeter
 import copy
 import dataclasses
 
-from assistive_drake.scenario import BOTTLE_FILL_MASS_KG
+from assistive_drake.bottle import BOTTLE_FILL_MASS_KG
 from assistive_drake.station import add_station
 
 

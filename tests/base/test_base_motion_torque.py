@@ -9,7 +9,8 @@ from pydrake.systems.framework import DiagramBuilder
 
 from assistive_drake import load_scenario
 from assistive_drake.base import BASE_STATE_SIZE, BaseMotionTorque, BaseMotionTorque_
-from assistive_drake.station import add_station, make_robot_plant
+from assistive_drake.station import add_station
+from assistive_drake.robot_plant import make_robot_plant
 
 Q = np.array([0.264, 1.084, 0.637, -1.885, -0.182, -1.051, 2.572])
 H = 0.001

@@ -4,8 +4,9 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 
 from assistive_drake import load_scenario
-from assistive_drake.control.robot_model import pose_vector
-from assistive_drake.station import add_station, make_robot_plant
+from assistive_drake.pose import pose_vector
+from assistive_drake.station import add_station
+from assistive_drake.robot_plant import make_robot_plant
 
 REST_Q = np.array([0.264, 1.084, 0.637, -1.885, -0.182, -1.051, 2.572])  # drinking ready pose
 
@@ -119,15 +120,15 @@ def live_robot_plant(time_step: float):
     no option for it: its ``MultibodyPlant`` is swapped for one that opts in.)"""
     from unittest import mock
 
-    import assistive_drake.station as station_module
-    real = station_module.MultibodyPlant
+    import assistive_drake.robot_plant as robot_plant_module
+    real = robot_plant_module.MultibodyPlant
 
     def live(time_step):
         plant = real(time_step=time_step)
         plant.SetUseSampledOutputPorts(False)
         return plant
 
-    with mock.patch.object(station_module, "MultibodyPlant", live):
+    with mock.patch.object(robot_plant_module, "MultibodyPlant", live):
         return robot_plant(time_step=time_step)
 
 

@@ -7,7 +7,8 @@ from pydrake.systems.framework import DiagramBuilder
 from assistive_drake import load_scenario
 from assistive_drake.control import JointHoldController
 from assistive_drake.control.joint_hold_blocks import add_joint_hold_blocks
-from assistive_drake.station import make_robot_plant, make_station
+from assistive_drake.robot_plant import make_robot_plant
+from assistive_drake.station import make_station
 
 
 @pytest.fixture(scope="module")

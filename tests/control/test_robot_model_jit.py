@@ -15,7 +15,8 @@ from pydrake.systems.framework import DiagramBuilder
 from assistive_drake import load_scenario
 from assistive_drake.control import robot_model_jit
 from assistive_drake.control.robot_model import RobotModel
-from assistive_drake.station import add_station, make_robot_plant
+from assistive_drake.station import add_station
+from assistive_drake.robot_plant import make_robot_plant
 
 from kernel_fixtures import robot_plant
 

@@ -8,7 +8,7 @@ import pytest
 from pydrake.multibody.plant import MultibodyPlant
 
 from assistive_drake.hand import FingerForceSensor, FingerForceSensorParams
-from assistive_drake.station import make_parser
+from assistive_drake.robot_plant import make_parser
 
 QUIET = FingerForceSensorParams(noise_std_N=0.0)
 

@@ -18,7 +18,7 @@ from assistive_drake.hand import (FINGERS, FingerPdCascade, FingerPdCascadeParam
 from assistive_drake.hand.finger_loop_blocks import (cascade_state_space, drive_state_space,
                                                      sensor_state_space)
 from assistive_drake.hand.finger_loop_rest import FingerLoopRest
-from assistive_drake.station import make_parser
+from assistive_drake.robot_plant import make_parser
 
 from test_hand_rig import hand_rig, read, settle
 
@@ -27,7 +27,7 @@ DURATION = 0.3
 
 @pytest.fixture(scope="module")
 def kin():
-    return HandKinematics("package://assistive_drake/hand5.sdf", make_parser)
+    return HandKinematics("package://assistive_drake/hand5.sdf")
 
 
 def _signal(rng, size, scale, duration=DURATION):

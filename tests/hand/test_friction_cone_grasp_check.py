@@ -9,7 +9,7 @@ from assistive_drake.hand import (FINGERS, FingerPdCascadeParams, FrictionConeGr
                                   FrictionConeGraspCheckParams, GraspState, HandDriver,
                                   HandKinematics)
 from assistive_drake.hand import grasp_check_jit
-from assistive_drake.station import make_parser
+from assistive_drake.robot_plant import make_parser
 
 from test_hand_rig import hand_rig, read
 
@@ -18,7 +18,7 @@ PARAMS = FrictionConeGraspCheckParams()
 
 @pytest.fixture(scope="module")
 def kin():
-    return HandKinematics("package://assistive_drake/hand5.sdf", make_parser)
+    return HandKinematics("package://assistive_drake/hand5.sdf")
 
 
 @pytest.fixture(scope="module")
@@ -265,7 +265,7 @@ def test_without_numba_the_check_runs_the_numpy_laws():
             "from assistive_drake.hand import grasp_check_jit\n"
             "from assistive_drake.station import make_parser\n"
             "assert not grasp_check_jit.AVAILABLE\n"
-            "kin = HandKinematics('package://assistive_drake/hand5.sdf', make_parser)\n"
+            "kin = HandKinematics('package://assistive_drake/hand5.sdf')\n"
             "assert not FrictionConeGraspCheck(kin)._jit\n")
     env = dict(__import__("os").environ, ASSISTIVE_DRAKE_NO_JIT="1")
     proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,

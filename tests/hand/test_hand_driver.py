@@ -6,7 +6,7 @@ import pytest
 
 from assistive_drake.hand import (FINGERS, FingerPdCascadeParams, HandDriver, HandDriverParams,
                                   HandKinematics, HandMode)
-from assistive_drake.station import make_parser
+from assistive_drake.robot_plant import make_parser
 
 from test_hand_rig import hand_rig, read, settle
 
@@ -15,7 +15,7 @@ H = HandDriverParams().period  # 200 Hz
 
 @pytest.fixture(scope="module")
 def kin():
-    return HandKinematics("package://assistive_drake/hand5.sdf", make_parser)
+    return HandKinematics("package://assistive_drake/hand5.sdf")
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from assistive_drake.hand import FINGERS, HandKinematics
-from assistive_drake.station import make_parser
+from assistive_drake.robot_plant import make_parser
 
 #: hand5's geometry (tools/generate_models.py): knuckle axis, half phalanx thickness, tcp.
 KNUCKLE_Y, KNUCKLE_Z, HALF_THICKNESS, TCP_Z = 0.048, 0.035, 0.008, 0.070
@@ -13,7 +13,7 @@ RADIUS = 0.036
 
 @pytest.fixture(scope="module")
 def kin():
-    return HandKinematics("package://assistive_drake/hand5.sdf", make_parser)
+    return HandKinematics("package://assistive_drake/hand5.sdf")
 
 
 def test_layout(kin):
@@ -43,7 +43,7 @@ def test_compiled_tip_jacobians_equal_drake_s(kin):
     """With numba the Jacobians come from robot_model_jit; Drake's calls give the same."""
     if kin._chain is None:
         pytest.skip("numba not installed")
-    drake = HandKinematics("package://assistive_drake/hand5.sdf", make_parser)
+    drake = HandKinematics("package://assistive_drake/hand5.sdf")
     drake._chain = None
     rng = np.random.default_rng(2)
     for _ in range(10):

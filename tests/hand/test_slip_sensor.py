@@ -11,7 +11,7 @@ from pydrake.multibody.math import SpatialVelocity
 from pydrake.multibody.plant import MultibodyPlant
 
 from assistive_drake.hand import SlipSensor, SlipSensorParams
-from assistive_drake.station import make_parser
+from assistive_drake.robot_plant import make_parser
 
 QUIET = SlipSensorParams(noise_std=0.0)
 

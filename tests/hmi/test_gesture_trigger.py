@@ -13,7 +13,7 @@ from assistive_drake.hmi import GESTURES, GestureParams, GestureTrigger
 from assistive_drake.hmi.gesture_trigger import feature_vector, similarities
 from assistive_drake.perception import KEYPOINTS, PoseEstimatorParams, SimulatedPoseEstimator
 from assistive_drake.perception.camera import CameraParams
-from assistive_drake.station import make_parser
+from assistive_drake.robot_plant import make_parser
 from assistive_drake.validation import ScenarioError
 
 PERIOD = 1.0 / 30.0

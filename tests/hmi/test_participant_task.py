@@ -6,9 +6,13 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from assistive_drake.hmi import (DRINKING_SUBGOALS, MANUAL_DRINKING_SUBGOALS,
-                                     ParticipantTask, SubGoal)
+from assistive_drake.hmi import ParticipantTask, SubGoal
+from assistive_drake.scenario_files import load_scenario
 from assistive_drake.validation import ScenarioError
+
+# The drinking task's sub-goals, as its scenario file gives them (task data).
+DRINKING_SUBGOALS = load_scenario("drinking").task.subgoals["assisted"]
+MANUAL_DRINKING_SUBGOALS = load_scenario("drinking").task.subgoals["manual"]
 
 ASSISTED = ["MOVE", "MOVE_WITH_OBJECT", "grasp", "open_failed", "lift", "drink_tilt", "drink",
             "drink_untilt", "back_off", "release", "open", "retract"]

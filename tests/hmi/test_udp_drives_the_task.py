@@ -10,6 +10,7 @@ import pytest
 
 from assistive_drake import build_diagram, load_scenario
 from assistive_drake.hmi import pack_packet
+from assistive_drake.tasks.task_metrics import _link_metrics
 from assistive_drake.typed_yaml import replace_nested
 
 
@@ -64,7 +65,6 @@ def test_a_loopback_client_drives_the_tcp_then_silence_stops_it(task):
     assert stats["bad_size"] == 10 and stats["bad_magic"] == 5 and stats["non_finite"] == 5
     assert stats["out_of_range"] == 5 and stats["duplicate"] == 9
     assert stats["stale"] >= 35  # bins after the 0.25 s timeout
-    from assistive_drake.task_metrics import _link_metrics
     m = _link_metrics(built.parts["hmi"], context)["hmi_packets"]
     assert m["accepted"] == 51 and m["dropped"] == 34 and m["stale_bins"] == stats["stale"]
 

@@ -8,7 +8,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from assistive_drake.resources import models_dir
-from assistive_drake.station import make_parser
+from assistive_drake.robot_plant import make_parser
 
 
 def test_a_bottle_off_the_table_lands_on_the_floor():

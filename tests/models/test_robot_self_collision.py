@@ -8,7 +8,7 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
 from assistive_drake.resources import models_dir
-from assistive_drake.station import make_parser
+from assistive_drake.robot_plant import make_parser
 
 SCENES = ["drinking", "drinking_face", "face_tracking", "fetch", "grasp", "pick_place", "scene",
           "workcell"]

@@ -8,7 +8,7 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
 from assistive_drake.perception.camera import StereoRigParams, add_rgb_camera
-from assistive_drake.station import make_parser
+from assistive_drake.robot_plant import make_parser
 
 #: The rig of the face_tracking scenario: 20 cm baseline, ~1 m before the user's forehead.
 RIG = StereoRigParams(center=[-0.12, 0.0, 1.45], look_at=[0.93, 0.0, 1.22], baseline=0.2,

@@ -6,7 +6,7 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
 from assistive_drake.perception import FramePosition
-from assistive_drake.station import make_parser
+from assistive_drake.robot_plant import make_parser
 
 
 def test_mouth_frame_of_the_moving_head():

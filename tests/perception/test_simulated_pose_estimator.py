@@ -9,7 +9,7 @@ from pydrake.systems.framework import DiagramBuilder
 from assistive_drake.perception import PoseEstimatorParams, SimulatedPoseEstimator
 from assistive_drake.perception.camera import CameraParams
 from assistive_drake.perception import KEYPOINTS
-from assistive_drake.station import make_parser
+from assistive_drake.robot_plant import make_parser
 
 from perception_fixtures import FrameRunner
 

@@ -17,8 +17,9 @@ from assistive_drake.perception.fiducial import (MARKER_ID, MARKER_SIDE_M, TEXTU
                                                  marker_texture)
 from assistive_drake.perception.virtual_visual_servo_pose import (interaction_matrix, se3_exp,
                                                                   solve_marker_pose, vvs_pose)
+from assistive_drake.pose import pose_vector
 from assistive_drake.resources import models_dir
-from assistive_drake.station import make_parser
+from assistive_drake.robot_plant import make_parser
 
 from perception_fixtures import FrameRunner
 
@@ -157,8 +158,7 @@ def test_camera_pose_input_moves_the_world_estimate(renders):
     vvs = VirtualVisualServoPose(CAMERA)
     runner = FrameRunner(vvs)
     X_WB = RigidTransform(RollPitchYaw(0, 0, 0.5), [1.0, 2.0, 0.3])  # the camera's mount
-    x = np.r_[X_WB.rotation().ToQuaternion().wxyz(), X_WB.translation()]
-    runner.feed(0.0, color_image=image, X_WB=x)
+    runner.feed(0.0, color_image=image, X_WB=pose_vector(X_WB))
     np.testing.assert_allclose(runner.output("X_WO")[4:],
                                X_WB.multiply(CAMERA.X_PC).multiply(X_CM).translation(),
                                atol=0.005)

@@ -12,7 +12,8 @@ from assistive_drake import build_diagram, load_scenario
 from assistive_drake.safety import (ACTUATOR_FAILURE, HEALTHY, SENSOR_FAILURE,
                                     FaultConfig, JointHealthMonitor,
                                     JointHealthParams)
-from assistive_drake.station import make_robot_plant, make_station
+from assistive_drake.robot_plant import make_robot_plant
+from assistive_drake.station import make_station
 
 
 def with_health(faults=()):

@@ -10,7 +10,8 @@ from assistive_drake import load_scenario
 from assistive_drake.control.robot_model import RobotModel
 from assistive_drake.safety import (ACTUATOR_FAILURE, HEALTHY, SENSOR_FAILURE,
                                     SafeStateTorque)
-from assistive_drake.station import make_robot_plant, make_station
+from assistive_drake.robot_plant import make_robot_plant
+from assistive_drake.station import make_station
 
 K = [20.0, 20.0, 10.0, 10.0, 2.0, 2.0, 1.0]
 D = [8.0, 8.0, 4.0, 4.0, 1.0, 1.0, 0.3]

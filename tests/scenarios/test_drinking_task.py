@@ -6,8 +6,9 @@ import json
 import pytest
 from pydrake.multibody.math import SpatialVelocity
 
-from assistive_drake import build_diagram, load_scenario
+from assistive_drake import ScenarioError, build_diagram, load_scenario
 from assistive_drake.cli import main
+from assistive_drake.tasks import TaskOptions, apply_options
 
 
 @pytest.fixture(scope="module")
@@ -75,23 +76,29 @@ def test_ideal_hmi_completes_the_task_and_puts_the_bottle_back_within_2_cm():
 
 @pytest.mark.parametrize("options,decoder,assisted,dims", [
     ({}, "decoder_2d.npz", True, 2),
-    ({"assistance": "off"}, "decoder_3d.npz", False, 3),
+    ({"assistance": False}, "decoder_3d.npz", False, 3),
     ({"dims": 3}, "decoder_3d.npz", True, 3),                 # 3-D with assistance
-    ({"assistance": "off", "dims": 2}, "decoder_2d.npz", False, 2),
+    ({"assistance": False, "dims": 2}, "decoder_2d.npz", False, 2),
 ])
 def test_assistance_and_dims_options_pick_the_decoder(options, decoder, assisted, dims):
-    import argparse
-
-    from assistive_drake import build_diagram, load_scenario
-    from assistive_drake.assisted_task import apply_arguments
     scenario = load_scenario("drinking")
-    args = argparse.Namespace(**{"assistance": None, "hmi": None, "dims": None, **options})
-    s = apply_arguments(scenario, args)
+    s = apply_options(scenario, TaskOptions(**options))
     assert s.hmi.participant.decoder.endswith(decoder) and s.planner.assistance == assisted
     assert scenario.hmi.participant.decoder.endswith("decoder_2d.npz")  # not mutated
     assert build_diagram(s).part("hmi").dims == dims
-    ideal = apply_arguments(scenario, argparse.Namespace(**{**vars(args), "hmi": "ideal"}))
+    ideal = apply_options(scenario, TaskOptions(**options, hmi="ideal"))
     assert ideal.hmi.ideal.dims == dims
+
+
+@pytest.mark.parametrize("options,message", [
+    (TaskOptions(hmi="joystick"), "hmi: expected one of participant, ideal, udp, got 'joystick'"),
+    (TaskOptions(dims=4), "dims: expected 2 or 3, got 4"),
+    (TaskOptions(hmi="udp", udp_port=70000), "udp_port"),
+])
+def test_a_bad_task_option_is_a_one_line_error(options, message):
+    with pytest.raises(ScenarioError, match=message) as e:
+        apply_options(load_scenario("drinking"), options)
+    assert "\n" not in str(e.value)
 
 
 @pytest.mark.slow

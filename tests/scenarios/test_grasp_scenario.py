@@ -15,10 +15,12 @@ from pydrake.systems.analysis import InitializeParams, Simulator
 
 from assistive_drake import build_diagram, load_scenario, simulate
 from assistive_drake.cli import main
+from assistive_drake.bottle import BOTTLE_FILL_MASS_KG
 from assistive_drake.control import CollisionDetectorParams
-from assistive_drake.scenario import BOTTLE_FILL_MASS_KG, ScenarioError
+from assistive_drake.experiments.placement import run_placement
+from assistive_drake.scenario import ScenarioError
 from assistive_drake.scenarios.grasp import (SITUATIONS, GraspPlacement, GraspScenario,
-                                             apply_arguments, run_placement)
+                                             apply_arguments)
 
 
 @pytest.fixture(scope="module")

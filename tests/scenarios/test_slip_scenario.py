@@ -12,9 +12,10 @@ import pytest
 from assistive_drake import build_diagram, load_scenario, simulate
 from assistive_drake.cli import main
 from assistive_drake.drivers.gripper import min_holding_force
-from assistive_drake.scenario import BOTTLE_FILL_MASS_KG, ScenarioError
+from assistive_drake.bottle import BOTTLE_FILL_MASS_KG
+from assistive_drake.scenario import ScenarioError
 from assistive_drake.scenarios import slip
-from assistive_drake.station import bottle_spatial_inertia
+from assistive_drake.bottle import bottle_spatial_inertia
 
 LIFT_START = 1.0  # the scenario lifts at 5 s; 1 s of grasp settles the 1.05 N here
 DURATION = 3.2    # the 2 s lift ends at 3 s

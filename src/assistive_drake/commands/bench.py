@@ -129,7 +129,7 @@ def _scenario_rates(duration: float):
     """Every shipped scenario for ``duration`` simulated seconds (no replay): its
     simulated-time / wall-time ratio, build excluded."""
     from ..build import build_diagram
-    from ..scenario import available_scenarios, load_scenario
+    from ..scenario_files import available_scenarios, load_scenario
     from ..simulate import simulate
     for name in available_scenarios():
         scenario = load_scenario(name)

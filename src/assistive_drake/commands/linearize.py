@@ -558,7 +558,7 @@ def _run(args) -> int:
     from ..analysis.figures import save_figure
     from ..analysis.pole_plots import format_pole_table, plot_poles, pole_modes
     from ..build import build_diagram
-    from ..scenario import load_scenario
+    from ..scenario_files import load_scenario
 
     if args.out is not None and args.out.suffix.lower() not in _FIGURE_SUFFIXES:
         print(f"error: --out {args.out}: expected a {', '.join(_FIGURE_SUFFIXES)} file",

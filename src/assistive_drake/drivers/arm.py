@@ -18,6 +18,7 @@ from ..control import (ArmControlKernel, ArmControlKernelParams,
                        CartesianImpedanceController, CollisionDetector, DesiredPoseIntegrator,
                        JointHoldController, MomentumObserver, TcpKinematics,
                        VirtualEnvironment)
+from ..robot_plant import make_robot_plant, root_weld
 from ..validation import ScenarioError, check_number
 from .common import DriverPorts, one_kind
 
@@ -63,7 +64,6 @@ def add_arm_driver(builder: DiagramBuilder, station, config: ArmDriver) -> Drive
     ``payload_kg``; outputs ``X_WT``, ``V_WT``, ``X_WT_desired``, ``contact``, ``collision``,
     ``external_torque``, ``wall_wrench``, ``active_walls``, ``rejected_inputs``,
     ``actuation``; (hold): ``X_WT``, ``V_WT``, ``actuation``. Both: ``state``."""
-    from ..station import make_robot_plant
     plant, arm = station.plant, station.arm
     where = station.scenario.source
     robot = make_robot_plant(station, hand_joints=False, payload_frame="tcp")
@@ -127,9 +127,8 @@ def add_arm_driver(builder: DiagramBuilder, station, config: ArmDriver) -> Drive
 def _rides_on_base(station) -> bool:
     """Whether the arm is mounted on the station's mobile base (the kernel's world is then
     the base's frame, which accelerates and turns)."""
-    from ..station import _root_weld
     base = station.roles.get("base")
-    return base is not None and _root_weld(station.plant, station.arm).parent_body(
+    return base is not None and root_weld(station.plant, station.arm).parent_body(
     ).model_instance() == base
 
 
@@ -258,7 +257,6 @@ def _add_base_motion(builder, station, ports: DriverPorts, arm_state,
                      period: float) -> None:
     """The arm's model on the moving base: :class:`BaseMotionTorque` into the kernel's
     impedance and observer (one system or two), the payload input to it as well."""
-    from ..station import make_robot_plant
     plant = station.plant
     torque = builder.AddNamedSystem("base_motion_torque", BaseMotionTorque(
         make_robot_plant(station, hand_joints=False, payload_frame="tcp", planar_base=True),

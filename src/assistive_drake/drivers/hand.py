@@ -34,6 +34,7 @@ from ..hand.finger_loop_blocks import (cascade_state_space, drive_state_space,
 from ..hand.finger_loop_rest import FingerLoopRest, finger_loop_rest
 from ..hand.finger_torque_noise import FingerTorqueNoise
 from ..hand.friction_cone_grasp_check import filter_factor
+from ..robot_plant import flat_directives, make_robot_plant, robot_state_permutation
 from ..validation import ScenarioError, check_choice, check_number
 from .arm import check_explicit_gains
 from .common import DriverPorts, one_kind
@@ -122,7 +123,6 @@ def add_hand_driver(builder: DiagramBuilder, station, config: HandDriver) -> Dri
 
 def hand_model_url(station) -> str:
     """The model file of the station's hand (its directive's ``file``)."""
-    from ..station import flat_directives
     scenario = station.scenario
     name = station.plant.GetModelInstanceName(station.hand)
     for d in flat_directives(scenario):
@@ -133,9 +133,8 @@ def hand_model_url(station) -> str:
 
 
 def _add_cascade(builder, station, params: HandCascadeParams) -> DriverPorts:
-    from ..station import make_parser
     plant, scenario = station.plant, station.scenario
-    kinematics = HandKinematics(hand_model_url(station), make_parser)
+    kinematics = HandKinematics(hand_model_url(station))
     names = plant.GetPositionNames(station.hand, add_model_instance_prefix=False)
     if [n.removesuffix("_q") for n in names] != kinematics.joint_names:
         raise ScenarioError(f"{scenario.source}: drivers.hand: the hand's joints in the scene "
@@ -307,7 +306,6 @@ def _add_hold(builder, station, params: HandHoldParams) -> DriverPorts:
     """Gravity compensation + joint PD toward the default (open) posture. The fingers'
     gravity torques depend on the arm's pose, so the law runs on the arm+hand controller
     plant; only its hand part is connected."""
-    from ..station import make_robot_plant, robot_state_permutation
     plant = station.plant
     robot = make_robot_plant(station)
     n_arm = plant.num_positions(station.arm)

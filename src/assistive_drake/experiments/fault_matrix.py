@@ -26,7 +26,7 @@ from ..control.virtual_environment import walls_from_params
 from ..hmi_config import HmiConfig, IdealHmi
 from ..safety import (ACTUATOR_FAILURE, SENSOR_FAILURE, SYSTEM_OF_KIND, FaultConfig,
                       JointHealthParams)
-from ..scenario import load_scenario
+from ..scenario_files import load_scenario
 
 __all__ = ["EXPECTED_VERDICT", "FaultCase", "PHASES", "TABLE_FORCE_BOUND_N",
            "USER_FORCE_BOUND_N", "default_cases", "run_case", "run_matrix"]

@@ -42,12 +42,11 @@ from .hand_kinematics import ObjectScene
 
 __all__ += ["GraspPlan", "ObjectScene"]
 
-# The hand's linear loop's noise source, the payload from the grasp verdict, and the grasp
-# placement studies' pure functions (hand/grasp_placement.py, hand/grasp_truth.py).
+# The hand's linear loop's noise source, the payload from the grasp verdict, and the grasp's
+# ground truth (hand/grasp_truth.py: a pure function of the plant's contacts).
 from .finger_torque_noise import FingerTorqueNoise
 from .grasp_payload import GraspPayload, GraspPayloadParams
-from .grasp_placement import GraspPlacement
 from .grasp_truth import GraspTruth, grasp_truth
 
-__all__ += ["FingerTorqueNoise", "GraspPayload", "GraspPayloadParams", "GraspPlacement",
-            "GraspTruth", "grasp_truth"]
+__all__ += ["FingerTorqueNoise", "GraspPayload", "GraspPayloadParams", "GraspTruth",
+            "grasp_truth"]

@@ -26,6 +26,7 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import DiagramBuilder
 
 from ..control import robot_model_jit
+from ..robot_plant import make_parser
 
 __all__ = ["FINGERS", "FingerPosture", "HandKinematics", "ObjectScene"]
 
@@ -51,18 +52,15 @@ class HandKinematics:
 
     Args:
         hand_url: the hand model (``package://assistive_drake/hand5.sdf``).
-        parser_factory: ``plant -> Parser`` resolving our ``package://`` URLs
-            (:func:`assistive_drake.station.make_parser`).
         palm_body: name of the hand's root body.
     """
 
-    def __init__(self, hand_url: str, parser_factory, palm_body: str = "palm_link"):
+    def __init__(self, hand_url: str, palm_body: str = "palm_link"):
         self._url = hand_url
-        self._parser_factory = parser_factory
         self._palm_body = palm_body
         builder = DiagramBuilder()
         plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-        (hand,) = parser_factory(plant).AddModels(url=hand_url)
+        (hand,) = make_parser(plant).AddModels(url=hand_url)
         plant.WeldFrames(plant.world_frame(), plant.GetBodyByName(palm_body, hand).body_frame())
         plant.Finalize()
         self.plant = plant
@@ -164,7 +162,7 @@ class ObjectScene:
         self.axis_point = np.asarray(axis_point, dtype=float).copy()
         builder = DiagramBuilder()
         plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-        (hand,) = kinematics._parser_factory(plant).AddModels(url=kinematics._url)
+        (hand,) = make_parser(plant).AddModels(url=kinematics._url)
         plant.WeldFrames(plant.world_frame(),
                          plant.GetBodyByName(kinematics._palm_body, hand).body_frame())
         X_PO = RigidTransform(RotationMatrix.MakeYRotation(np.pi / 2), self.axis_point)

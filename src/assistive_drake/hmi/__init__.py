@@ -22,9 +22,7 @@ from .kalman_model import (KalmanDecoderParams, decode_counts, fit_kalman,
 from .kalman_velocity_decoder import KalmanVelocityDecoder, KalmanVelocityDecoder_
 from .neural_population import NeuralPopulation, NeuralPopulationParams
 from .participant_intent import ParticipantIntent, ParticipantParams
-from .participant_task import (DRINKING_SUBGOALS, MANUAL_DRINKING_SUBGOALS,
-                               MANUAL_PICK_PLACE_SUBGOALS, PICK_PLACE_SUBGOALS, ParticipantTask,
-                               SubGoal)
+from .participant_task import ParticipantTask, SubGoal
 from .scripted_hmi_source import ScriptedHmiSource
 from .simulated_participant import SimulatedParticipant, SimulatedParticipantParams
 from .switch_hmi_source import SwitchCommand, SwitchHmiSource, SwitchParams
@@ -39,9 +37,8 @@ __all__ = [
     "KalmanDecoderParams", "KalmanVelocityDecoder",
     "KalmanVelocityDecoder_", "NeuralPopulation", "NeuralPopulationParams",
     "OpenLoopCenterOut", "OpenLoopParams", "OpenLoopSchedule", "ParticipantIntent",
-    "ParticipantParams", "ParticipantTask", "SubGoal", "DRINKING_SUBGOALS",
-    "MANUAL_DRINKING_SUBGOALS", "MANUAL_PICK_PLACE_SUBGOALS", "PICK_PLACE_SUBGOALS", "ScriptedHmiSource", "SessionLog", "SimulatedParticipant",
-    "SimulatedParticipantParams", "SwitchCommand", "SwitchHmiSource", "SwitchParams",
+    "ParticipantParams", "ParticipantTask", "ScriptedHmiSource", "SessionLog", "SimulatedParticipant",
+    "SimulatedParticipantParams", "SubGoal", "SwitchCommand", "SwitchHmiSource", "SwitchParams",
     "TriggerClassifier", "TriggerModel", "TriggerParams", "UdpHmiParams", "UdpHmiSource",
     "VoiceCommand", "axis_correlations", "calibrate", "decode_counts", "evaluate",
     "fit_kalman", "fit_trigger", "load_decoder", "pack_packet", "parse_packet",

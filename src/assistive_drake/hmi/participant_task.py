@@ -1,4 +1,7 @@
-"""What the simulated participant is trying to do next: the task's sub-goals, in order."""
+"""What the simulated participant is trying to do next: the task's sub-goals, in order.
+
+The sub-goals are task data (``task.subgoals`` of an assisted-task scenario file, e.g.
+``diagrams/drinking.scenario.yaml``), not code."""
 
 # No `from __future__ import annotations`: yaml_load_typed reads the real field types.
 import dataclasses
@@ -9,8 +12,7 @@ from pydrake.systems.framework import LeafSystem
 
 from ..validation import ScenarioError, check_choice, check_number
 
-__all__ = ["DRINKING_SUBGOALS", "MANUAL_DRINKING_SUBGOALS", "MANUAL_PICK_PLACE_SUBGOALS",
-           "PICK_PLACE_SUBGOALS", "ParticipantTask", "SubGoal"]
+__all__ = ["ParticipantTask", "SubGoal"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -30,36 +32,6 @@ class SubGoal:
     """…or when the TCP is this close to the goal (0: not used)…"""
     for_s: float = 0.0
     """…or when it has lasted this long, s (0: not used). None of the three: the last one."""
-
-
-DRINKING_SUBGOALS = [
-    SubGoal("align with the bottle, trigger the grasp", "object", until=["lift"]),
-    SubGoal("bring it to the mouth, trigger the drink", "mouth", until=["drink_tilt"]),
-    SubGoal("drink, then trigger back", "mouth", wait_s=8.0,
-            until=["drink_untilt", "back_off"]),
-    SubGoal("move above the table, trigger the release", "place", until=["release"]),
-    SubGoal("done: rest", "here", cue=False),
-]
-
-MANUAL_DRINKING_SUBGOALS = [
-    SubGoal("align with the bottle, close the hand", "object", until=["hold"]),
-    SubGoal("lift it and bring it to the mouth", "mouth", cue=False, at_m=0.03),
-    SubGoal("hold it there (no drink skill: it stays upright)", "mouth", cue=False, for_s=8.0),
-    SubGoal("put it back on the table, open the hand", "place", until=["open"]),
-    SubGoal("done: rest", "here", cue=False),
-]
-
-PICK_PLACE_SUBGOALS = [
-    SubGoal("align with the object, trigger the grasp", "object", until=["lift"]),
-    SubGoal("move above the goal, trigger the release", "place", until=["release"]),
-    SubGoal("done: rest", "here", cue=False),
-]
-
-MANUAL_PICK_PLACE_SUBGOALS = [
-    SubGoal("align with the object, close the hand", "object", until=["hold"]),
-    SubGoal("carry it to the goal, open the hand", "place", until=["open"]),
-    SubGoal("done: rest", "here", cue=False),
-]
 
 
 class ParticipantTask(LeafSystem):

@@ -25,19 +25,20 @@ from pydrake.systems.framework import Context, DiagramBuilder
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
+from ..analysis.grasp_plots import plot_grasp_log
+from ..bottle import BOTTLE_FILL_MASS_KG
 from ..control import VelocityProfileSource
+from ..grasp_placement import (GraspPlacement, arm_posture_hook, placement_poses,
+                               probe_station, solve_arm_ik)
 from ..hand import FINGERS, GraspPayload, GraspPayloadParams, GraspState, HandMode
-from ..hand.grasp_placement import (GraspPlacement, PlacementRun, arm_posture_hook,
-                                    placement_poses, probe_station, run_placement,
-                                    set_placement, solve_arm_ik)
 from ..hand.grasp_truth import bottle_in_hand
 from ..parts import BuiltDiagram, add_logs, finish
-from ..scenario import BOTTLE_FILL_MASS_KG, Scenario, ScenarioError
+from ..scenario import Scenario, ScenarioError
 from ..station import add_station
 from ..validation import check_number
 
-__all__ = ["GraspPlacement", "GraspScenario", "GraspScript", "PlacementRun", "SCHEMA",
-           "SITUATIONS", "build", "run_placement", "set_placement", "start_posture"]
+__all__ = ["GraspPlacement", "GraspScenario", "GraspScript", "SCHEMA", "SITUATIONS", "build",
+           "start_posture"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -292,6 +293,5 @@ def _metrics(built: BuiltDiagram):
 
 
 def _figure(built: BuiltDiagram):
-    from ..analysis.grasp_plots import plot_grasp_log
     return lambda context: plot_grasp_log(built.station, built.logs.read(context),
                                           built.scenario)

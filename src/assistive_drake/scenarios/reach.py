@@ -17,7 +17,7 @@ from ..analysis.fault_metrics import fault_metrics, wall_penetration
 from ..analysis.kernel_plots import plot_reach
 from ..control import VelocityProfileSource
 from ..control.virtual_environment import walls_from_params
-from ..hand.grasp_placement import arm_posture_hook
+from ..grasp_placement import arm_posture_hook
 from ..head_script import HeadScript, add_head_script
 from ..hmi_config import HmiConfig
 from ..parts import BuiltDiagram, add_logs, finish

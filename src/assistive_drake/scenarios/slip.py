@@ -32,7 +32,8 @@ from pydrake.trajectories import PiecewisePolynomial
 from ..analysis.slip_plots import plot_slip_run, slip_distances, slip_events
 from ..drivers.gripper import min_holding_force
 from ..parts import BuiltDiagram, add_logs, finish
-from ..scenario import BOTTLE_FILL_MASS_KG, Scenario, ScenarioError
+from ..bottle import BOTTLE_FILL_MASS_KG
+from ..scenario import Scenario, ScenarioError
 from ..station import add_station
 from ..validation import check_number
 

@@ -1,9 +1,12 @@
-"""The assisted manipulation tasks (drinking, pick-and-place), composed from parts.
+"""The assisted-task diagram: one diagram for every assisted manipulation task.
 
 Station (arm: kernel, hand: cascade) + HMI (``hmi:``) + :class:`AssistivePlanner` over a skill
 library (``planner:``) + the simulated participant's sub-goals (:class:`ParticipantTask`,
-when the HMI is the participant or its ideal intention) + logs. The diagrams ``drinking`` and
-``pick_place`` differ only in their scene, object and sub-goals (DESIGN §4).
+when the HMI is the participant or its ideal intention) + logs. A task is data, not code: its
+scenario file (``diagram: assisted_task``) gives the scene (``directives``), the object, the
+skill library, the participant's sub-goals for each library (``task.subgoals``) and what
+counts as success (``task.success``); drinking and pick-and-place are two such files
+(DESIGN §4). A study cell or a command line changes a task through :class:`TaskOptions`.
 """
 
 # No `from __future__ import annotations`: yaml_load_typed reads the real field types.
@@ -16,22 +19,25 @@ from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
-from .hand.grasp_placement import (arm_posture_hook, nominal_grasp_pose, probe_station,
-                                   solve_arm_ik)
-from .head_script import HeadScript, add_head_script
-from .hmi_config import HmiConfig, IdealHmi
-from .parts import (BuiltDiagram, add_face_tracker, add_hmi, add_hmi_link_faults, add_logs,
-                    finish)
-from .perception.frame_position import FramePosition
-from .perception.stereo_face_tracker import FaceTrackerConfig
-from .hmi import ParticipantTask, SubGoal
-from .planner import AssistivePlanner, PlannerParams, load_library
-from .scenario import BOTTLE_FILL_MASS_KG, Scenario, ScenarioError
-from .station import add_station
-from .validation import check_number
+from ..bottle import BOTTLE_FILL_MASS_KG
+from ..grasp_placement import (arm_posture_hook, nominal_grasp_pose, probe_station,
+                               solve_arm_ik)
+from ..head_script import HeadScript, add_head_script
+from ..hmi import ParticipantTask, SubGoal, UdpHmiParams
+from ..hmi_config import HmiConfig, IdealHmi
+from ..parts import (BuiltDiagram, add_face_tracker, add_hmi, add_hmi_link_faults, add_logs,
+                     finish)
+from ..perception.frame_position import FramePosition
+from ..perception.stereo_face_tracker import FaceTrackerConfig
+from ..planner import AssistivePlanner, PlannerParams, load_library
+from ..scenario import Scenario, ScenarioError
+from ..station import add_station
+from ..validation import check_number
+from .task_metrics import attach_metrics
 
-__all__ = ["AssistedTaskScenario", "PlannerConfig", "TaskConfig", "TaskPerception",
-           "build_task"]
+__all__ = ["AssistedTaskScenario", "PlannerConfig", "SCHEMA", "SuccessCriteria", "TaskConfig",
+           "TaskOptions", "TaskPerception", "add_arguments", "apply_arguments", "apply_options",
+           "build", "check"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -50,6 +56,29 @@ class PlannerConfig:
 
 
 @dataclasses.dataclass(frozen=True)
+class SuccessCriteria:
+    """What counts as success at the end of a trial (every item must hold): all sub-goals
+    reached, nothing dropped or knocked over, the object inside the workspace, and these."""
+    place_tolerance_m: float = 0.04
+    """The object stands within this distance (horizontal) of the place target, m."""
+    max_tilt_deg: float = 10.0
+    """The object stands upright within this angle, deg."""
+    rest_height_m: float = 0.02
+    """The object rests at the place target's height within this distance, m (on the table,
+    not held above it)."""
+    hand_open: bool = True
+    """The hand has let go (its command is open)."""
+
+    def check(self, where: str, key: str) -> None:
+        check_number(where, f"{key}.place_tolerance_m", self.place_tolerance_m, low=0.0,
+                     low_open=True)
+        check_number(where, f"{key}.max_tilt_deg", self.max_tilt_deg, low=0.0, low_open=True,
+                     high=90.0)
+        check_number(where, f"{key}.rest_height_m", self.rest_height_m, low=0.0,
+                     low_open=True)
+
+
+@dataclasses.dataclass(frozen=True)
 class TaskConfig:
     object: str = "bottle"
     """The model instance to grasp (it has a ``center`` frame: the grasp point)."""
@@ -61,10 +90,12 @@ class TaskConfig:
     grasp_height: float = 0.0
     """The grasp point's height above the object's ``center`` frame, m (the glass is short:
     grasped at its centre the hand touches the table)."""
-    place_tolerance_m: float = 0.04
-    """Success needs the object standing within this distance of the place target."""
-    subgoals: typing.List[SubGoal] = dataclasses.field(default_factory=list)
-    """The participant's sub-goals; default: the diagram's (assisted or manual)."""
+    subgoals: typing.Dict[str, typing.List[SubGoal]] = dataclasses.field(default_factory=dict)
+    """The simulated participant's sub-goals, in order (its task knowledge): ``assisted``
+    with ``planner.assistance`` (the trigger asks the planner for the next skill), ``manual``
+    without (the trigger only toggles the hand). Needed when the HMI is the participant or
+    its ideal intention."""
+    success: SuccessCriteria = dataclasses.field(default_factory=SuccessCriteria)
     stop_after_done_s: float = 1.0
     """The run ends this long after the last sub-goal began (0: run the full duration)."""
     workspace_min: typing.List[float] = dataclasses.field(
@@ -114,7 +145,10 @@ def check(scenario: AssistedTaskScenario, where: str) -> None:
     t = scenario.task
     check_number(where, "task.start_distance", t.start_distance, low=0.0, high=0.4)
     check_number(where, "task.grasp_height", t.grasp_height, low=-0.1, high=0.1)
-    check_number(where, "task.place_tolerance_m", t.place_tolerance_m, low=0.0, low_open=True)
+    t.success.check(where, "task.success")
+    for kind in t.subgoals:
+        if kind not in ("assisted", "manual"):
+            raise ScenarioError(f"{where}: task.subgoals.{kind}: expected assisted or manual")
     check_number(where, "task.stop_after_done_s", t.stop_after_done_s, low=0.0)
     if len(t.place_offset) != 3:
         raise ScenarioError(f"{where}: task.place_offset: expected 3 numbers")
@@ -151,12 +185,39 @@ def _start_posture(scenario: AssistedTaskScenario):
     return q, X_grasp, place
 
 
+@dataclasses.dataclass(frozen=True)
+class TaskOptions:
+    """What a command line (``run drinking --assistance off``) or a study cell changes in a
+    task scenario; None keeps the file's."""
+    assistance: typing.Optional[bool] = None
+    """False: the trigger only toggles the hand, and the participant moves in 3-D."""
+    hmi: typing.Optional[str] = None
+    """``participant`` (the simulated BCI), ``ideal`` (its intention itself, without neurons
+    or decoder) or ``udp`` (a decoder process or ``assistive-drake hmi-send``)."""
+    udp_port: typing.Optional[int] = None
+    """With ``hmi: udp``: the UDP port (default 47474)."""
+    dims: typing.Optional[int] = None
+    """2: the hand parallel to the table (the default with assistance); 3: also up and down
+    (the default without)."""
+
+    HMI_KINDS = ("participant", "ideal", "udp")
+
+    def check(self, where: str) -> None:
+        if self.hmi is not None and self.hmi not in self.HMI_KINDS:
+            raise ScenarioError(f"{where}: hmi: expected one of {', '.join(self.HMI_KINDS)}, "
+                                f"got {self.hmi!r}")
+        if self.dims is not None and self.dims not in (2, 3):
+            raise ScenarioError(f"{where}: dims: expected 2 or 3, got {self.dims!r}")
+        if self.udp_port is not None:
+            check_number(where, "udp_port", self.udp_port, low=1, high=65535)
+
+
 def add_arguments(parser) -> None:
-    """``run drinking|pick_place`` options."""
+    """``run NAME`` options of a task scenario (:class:`TaskOptions`)."""
     parser.add_argument("--assistance", choices=("on", "off"), default=None,
                         help="off: the trigger only toggles the hand, the participant moves "
                              "in 3-D (the shipped 3-D decoder)")
-    parser.add_argument("--hmi", choices=("participant", "ideal", "udp"), default=None,
+    parser.add_argument("--hmi", choices=TaskOptions.HMI_KINDS, default=None,
                         help="participant: simulated BCI (default); ideal: its intention "
                              "itself, without neurons or decoder; udp: a decoder process or "
                              "`assistive-drake hmi-send` drives it (with --live)")
@@ -168,12 +229,22 @@ def add_arguments(parser) -> None:
                              "decoder; the default without assistance)")
 
 
-def apply_arguments(scenario: AssistedTaskScenario, args) -> AssistedTaskScenario:
-    """The scenario with the options applied (a new scenario; the file's is not changed)."""
+def apply_arguments(scenario: "AssistedTaskScenario", args) -> "AssistedTaskScenario":
+    """The scenario with :func:`add_arguments`'s options applied."""
+    assistance = None if args.assistance is None else args.assistance == "on"
+    return apply_options(scenario, TaskOptions(
+        assistance=assistance, hmi=args.hmi, udp_port=args.udp_port,
+        dims=getattr(args, "dims", None)))
+
+
+def apply_options(scenario: "AssistedTaskScenario",
+                  options: TaskOptions) -> "AssistedTaskScenario":
+    """The scenario with ``options`` applied (a new scenario; the file's is not changed)."""
+    options.check(scenario.source or scenario.name)
     hmi, planner = scenario.hmi, scenario.planner
-    if args.assistance is not None:
-        planner = dataclasses.replace(planner, assistance=args.assistance == "on")
-    dims = getattr(args, "dims", None)
+    if options.assistance is not None:
+        planner = dataclasses.replace(planner, assistance=options.assistance)
+    dims = options.dims
     if dims is not None or not planner.assistance:
         dims = dims or 3
         other, mine = f"decoder_{5 - dims}d.npz", f"decoder_{dims}d.npz"
@@ -182,16 +253,15 @@ def apply_arguments(scenario: AssistedTaskScenario, args) -> AssistedTaskScenari
                 hmi.participant, decoder=hmi.participant.decoder[:-len(other)] + mine))
     else:
         dims = 2
-    if args.hmi == "ideal":
+    if options.hmi == "ideal":
         intent = (hmi.participant.participant.intent
                   if hmi.participant is not None and hmi.participant.participant is not None
                   else IdealHmi().intent)
         if hmi.participant is not None and hmi.participant.retry_after_s is not None:
             intent = dataclasses.replace(intent, retry_after_s=hmi.participant.retry_after_s)
         hmi = HmiConfig(ideal=IdealHmi(intent=intent, dims=dims))
-    elif args.hmi == "udp":
-        from .hmi import UdpHmiParams
-        port = args.udp_port if args.udp_port is not None else UdpHmiParams().port
+    elif options.hmi == "udp":
+        port = options.udp_port if options.udp_port is not None else UdpHmiParams().port
         hmi = HmiConfig(udp=UdpHmiParams(port=port, dims=dims))
     elif hmi.ideal is not None and hmi.ideal.dims != dims:
         hmi = HmiConfig(ideal=dataclasses.replace(hmi.ideal, dims=dims))
@@ -233,8 +303,12 @@ def _mounted_hmi(builder, scenario, station):
                                seed=scenario.simulation.seed)
 
 
-def build_task(scenario: AssistedTaskScenario, meshcat, default_subgoals: dict) -> BuiltDiagram:
-    """The task diagram; ``default_subgoals``: ``{assisted: [...], manual: [...]}``."""
+SCHEMA = AssistedTaskScenario
+
+
+def build(scenario: AssistedTaskScenario, meshcat=None) -> BuiltDiagram:
+    """The task's diagram (named systems: ``station``, ``hmi``..., ``planner``,
+    ``participant_task``, ...), its metrics, figure and stop test attached."""
     where = scenario.source or scenario.name
     _check_drivers(scenario, where)
     check(scenario, where)
@@ -292,8 +366,7 @@ def build_task(scenario: AssistedTaskScenario, meshcat, default_subgoals: dict) 
     builder.Connect(planner.get_output_port_release_block(), station.input("arm.release_block"))
     task = None
     if "p_WG" in hmi.inputs:
-        kind = "assisted" if scenario.planner.assistance else "manual"
-        subgoals = scenario.task.subgoals or default_subgoals[kind]
+        subgoals = _subgoals(scenario, where)
         try:
             task = builder.AddNamedSystem("participant_task", ParticipantTask(
                 subgoals, planner.mode_names, planar=hmi.dims == 2,
@@ -328,6 +401,17 @@ def build_task(scenario: AssistedTaskScenario, meshcat, default_subgoals: dict) 
     logs = add_logs(builder, ports, scenario.log_period)
     built = finish(builder, station, meshcat=meshcat, logs=logs, parts=parts,
                    start_positions=q_start)
-    from . import task_metrics
-    task_metrics.attach(built, place=place)
+    attach_metrics(built, place=place)
     return built
+
+
+def _subgoals(scenario: AssistedTaskScenario, where: str) -> list:
+    """The participant's sub-goals with the scenario's assistance."""
+    kind = "assisted" if scenario.planner.assistance else "manual"
+    goals = scenario.task.subgoals.get(kind)
+    if not goals:
+        have = ", ".join(scenario.task.subgoals) or "none"
+        raise ScenarioError(f"{where}: task.subgoals.{kind}: the participant has no sub-goals "
+                            f"for planner.assistance: {str(scenario.planner.assistance).lower()}"
+                            f" (sub-goals for: {have})")
+    return goals

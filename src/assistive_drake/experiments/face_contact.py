@@ -8,6 +8,10 @@ import typing
 import numpy as np
 
 from ..analysis.contact_force_meter import ContactForceMeter
+from ..build import build_diagram
+from ..head_script import HeadWaypoint
+from ..scenario_files import load_scenario
+from ..typed_yaml import replace_nested
 
 __all__ = ["CASES", "FACE_LIMIT_N", "FOREHEAD_LIMIT_N", "ContactTrial", "face_contact_trial"]
 
@@ -49,8 +53,6 @@ class ContactTrial:
 
 
 def _case_a(reflexes: bool, slow_zone: bool):
-    from ..scenario import load_scenario
-    from ..typed_yaml import replace_nested
     s = load_scenario("face_contact")
     if not slow_zone:
         s = replace_nested(s, {"drivers.arm.kernel.integrator.slow_center": None})
@@ -64,9 +66,6 @@ def _case_b(reflexes: bool, slow_zone: bool):
     12.2 s; at 13.0 s the head moves 10 cm toward the arm at 0.5 m/s. Reflexes on: the face
     tracker's sudden-motion reflex and the kernel's; off: neither (the mouth then comes from
     the model, with no sudden-motion flag)."""
-    from ..head_script import HeadWaypoint
-    from ..scenario import load_scenario
-    from ..typed_yaml import replace_nested
     s = load_scenario("drinking_face")
     step = 0.10
     head = [HeadWaypoint(0.0, [0.0, 0.0, 0.0]), HeadWaypoint(13.0, [0.0, 0.0, 0.0]),
@@ -85,7 +84,6 @@ def face_contact_trial(case: str, reflexes: bool, slow_zone: bool = True) -> Con
     robot (arm, hand, and in case b the bottle it holds) and the user, every step.
     ``slow_zone``: case (a) with its scenario's slow zone (case b has none: the arm holds
     the bottle still at the mouth, the head moves)."""
-    from ..build import build_diagram
     if case not in CASES:
         raise ValueError(f"face_contact_trial: case: expected one of {', '.join(CASES)}, "
                          f"got {case!r}")

@@ -1,31 +1,28 @@
-"""Where the hand is put relative to the bottle: the placement, its poses, the arm's IK, and
-one placement run in a built grasp diagram.
+"""Where the hand is put relative to the object: the placement, its poses, the arm's IK.
 
 Functions of a station (anything with ``plant``, ``arm``, ``hand``, ``bottle``: a
-:class:`~assistive_drake.station.Station`) or of a built grasp diagram
-(:func:`assistive_drake.scenarios.grasp.build`); the grasp scenario and the placement studies
-(``benchmarks/bench_grasp.py``, ``benchmarks/grasp_offset_sweep.py``, the scenario's tests)
-use them. Nothing here builds a diagram.
+:class:`~assistive_drake.station.Station`, or :func:`probe_station`'s plant alone); the
+grasp, reach and assisted-task diagrams start their arm with them, and
+:mod:`assistive_drake.experiments.placement` runs placements in a built grasp diagram.
+Nothing here builds a Diagram.
 """
 
 # No `from __future__ import annotations`: yaml_load_typed reads GraspPlacement's types.
 import dataclasses
 import math
-import time
 
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.inverse_kinematics import InverseKinematics
+from pydrake.multibody.parsing import ModelDirectives, ProcessModelDirectives
+from pydrake.multibody.plant import MultibodyPlant
 from pydrake.solvers import Solve
-from pydrake.systems.framework import Context
 
-from ..validation import check_number
-from .friction_cone_grasp_check import GraspState
-from .grasp_truth import GraspTruth, grasp_truth
-from .hand_kinematics import FINGERS
+from .robot_plant import make_parser
+from .validation import ScenarioError, check_number
 
-__all__ = ["GraspPlacement", "PlacementRun", "nominal_grasp_pose", "placement_poses",
-           "run_placement", "set_placement", "solve_arm_ik"]
+__all__ = ["GraspPlacement", "arm_posture_hook", "nominal_grasp_pose", "placement_poses",
+           "probe_station", "solve_arm_ik"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -53,11 +50,6 @@ def probe_station(scenario, object_instance: str, where: str = "",
     """The scene's plant alone (no drivers, no scene graph), with ``plant``, ``arm``,
     ``hand`` and ``bottle`` (the object to grasp): enough for :func:`nominal_grasp_pose` and
     :func:`solve_arm_ik`."""
-    from pydrake.multibody.parsing import ModelDirectives, ProcessModelDirectives
-    from pydrake.multibody.plant import MultibodyPlant
-
-    from ..station import make_parser
-    from ..validation import ScenarioError
     plant = MultibodyPlant(scenario.plant_config.time_step)
     ProcessModelDirectives(ModelDirectives(directives=scenario.directives), plant,
                            make_parser(plant))
@@ -140,67 +132,3 @@ def solve_arm_ik(station, X_WT: RigidTransform, q_guess=None) -> np.ndarray:
         raise ValueError(f"grasp: no arm posture puts the TCP at {np.round(p, 4).tolist()} "
                          f"with the requested orientation")
     return result.GetSolution(ik.q())[arm]
-
-
-def set_placement(built, context: Context, placement: GraspPlacement,
-                  fill: str | None = None) -> None:
-    """Puts the arm of ``context`` (a context of ``built.diagram``, a grasp diagram) at the
-    start pose of ``placement`` and, if given, the bottle's fill (its inertia and the payload
-    part's mass): one diagram serves many placements. The approach direction, the script's
-    times and the kernel's null-space posture stay the diagram's."""
-    from ..scenario import BOTTLE_FILL_MASS_KG
-    from ..station import bottle_spatial_inertia
-    station, plant = built.station, built.station.plant
-    _, start, _ = placement_poses(station, placement, built.scenario.script.approach_distance)
-    q = solve_arm_ik(station, start, built.start_positions)
-    plant_context = plant.GetMyMutableContextFromRoot(context)
-    plant.SetPositions(plant_context, station.arm, q)
-    plant.SetVelocities(plant_context, station.arm, np.zeros(len(q)))
-    if fill is not None:
-        (b,) = plant.GetBodyIndices(station.bottle)
-        plant.get_body(b).SetSpatialInertiaInBodyFrame(plant_context,
-                                                       bottle_spatial_inertia(fill))
-        payload = built.part("payload")
-        payload.set_object_mass(payload.GetMyMutableContextFromRoot(context),
-                                BOTTLE_FILL_MASS_KG[fill])
-
-
-@dataclasses.dataclass
-class PlacementRun:
-    """One simulated placement (:func:`run_placement`)."""
-    placement: GraspPlacement
-    fill: str
-    check: str
-    """The grasp check's state at the end of the run (default: the script's check time)."""
-    truth: GraspTruth
-    gamma_deg: np.ndarray
-    force_error_N: np.ndarray
-    contact_force: np.ndarray
-    """f_ext, 5 × 3 (palm frame)."""
-    context: Context
-    wall_time_s: float
-
-
-def run_placement(built, placement: GraspPlacement, fill: str = "half",
-                  until: float | None = None) -> PlacementRun:
-    """Simulates ``placement`` in ``built`` (a grasp diagram) from a fresh context until
-    ``until`` (default: the script's check time) and reads the grasp check (the station's
-    ``hand.*`` outputs) and the ground truth there."""
-    context = built.create_context()
-    set_placement(built, context, placement, fill)
-    simulator = built.make_simulator(context)
-    simulator.Initialize()
-    start = time.perf_counter()
-    simulator.AdvanceTo(built.scenario.script.check_time if until is None else until)
-    wall = time.perf_counter() - start
-    station = built.station
-    sc = station.diagram.GetMyContextFromRoot(context)
-    state = GraspState(int(round(station.output("hand.grasp_state").Eval(sc)[0])))
-    return PlacementRun(
-        placement=placement, fill=fill, check=state.label,
-        truth=grasp_truth(station, station.plant.GetMyContextFromRoot(context)),
-        gamma_deg=np.degrees(station.output("hand.force_angle").Eval(sc)),
-        force_error_N=station.output("hand.force_error").Eval(sc).copy(),
-        contact_force=station.output("hand.contact_force").Eval(sc).reshape(
-            len(FINGERS), 3).copy(),
-        context=context, wall_time_s=wall)

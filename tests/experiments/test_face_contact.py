@@ -1,4 +1,4 @@
-"""ISO/TS 15066 contact with the face (safety.face_contact): (a) the hand driven into the
+"""ISO/TS 15066 contact with the face (experiments.face_contact): (a) the hand driven into the
 face at the HMI's top speed with the head wall off, (b) the head moved into the held bottle
 at 0.5 m/s. Limits: the face's 65 N. The transient of the first touch is what no reflex can
 act on: the slow zone around the head keeps it low; the reflexes keep the clamping
@@ -6,7 +6,7 @@ act on: the slow zone around the head keeps it low; the reflexes keep the clampi
 
 import pytest
 
-from assistive_drake.safety.face_contact import FACE_LIMIT_N, face_contact_trial
+from assistive_drake.experiments.face_contact import FACE_LIMIT_N, face_contact_trial
 
 
 def show(trial):

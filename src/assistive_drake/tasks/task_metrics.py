@@ -1,20 +1,21 @@
-"""Metrics, timeline, progress and summary of an assisted task (drinking, pick-and-place)."""
+"""Metrics, timeline, progress and summary of an assisted task (drinking, pick-and-place, ...):
+success is judged by the task's own criteria (``task.success``)."""
 
 import math
 
 import numpy as np
 from pydrake.systems.framework import Context
 
-from .analysis.fault_metrics import fault_metrics, true_tcp_positions, wall_penetration
-from .analysis.timeline_plots import assistive_fraction, plot_task_timeline
-from .control.virtual_environment import walls_from_params
-from .parts import BuiltDiagram
-from .planner import FREE_MODES
+from ..analysis.fault_metrics import fault_metrics, true_tcp_positions, wall_penetration
+from ..analysis.timeline_plots import assistive_fraction, plot_task_timeline
+from ..control.virtual_environment import walls_from_params
+from ..parts import BuiltDiagram
+from ..planner import FREE_MODES
 
-__all__ = ["attach"]
+__all__ = ["attach_metrics"]
 
 
-def attach(built: BuiltDiagram, *, place) -> None:
+def attach_metrics(built: BuiltDiagram, *, place) -> None:
     """Sets the built task diagram's metrics, figure, progress status, stop test, summary."""
     scenario, station = built.scenario, built.station
     plant = station.plant
@@ -110,7 +111,8 @@ def attach(built: BuiltDiagram, *, place) -> None:
         X_WO = center.CalcPoseInWorld(scratch)
         tilt = math.degrees(math.acos(np.clip(X_WO.rotation().matrix()[2, 2], -1.0, 1.0)))
         error = float(np.linalg.norm((X_WO.translation() - place)[:2]))
-        resting = abs(X_WO.translation()[2] - place[2]) < 0.02
+        criteria = scenario.task.success
+        resting = abs(X_WO.translation()[2] - place[2]) < criteria.rest_height_m
         hand_open = planner.get_output_port_hand_command().Eval(pc)[0] == 0.0
         grasp_starts = [r for r in transitions if r.target in ("grasp", "close")]
         failed = [r for r in transitions if r.source in ("grasp", "close")
@@ -128,8 +130,10 @@ def attach(built: BuiltDiagram, *, place) -> None:
             "end_reason": (None if gone is None else
                            f"{scenario.task.object} left the workspace at "
                            f"({gone[0]:.2f}, {gone[1]:.2f}, {gone[2]:.2f}) m"),
-            "success": bool(gone is None and complete and not dropped and tilt < 10.0 and resting
-                            and error <= scenario.task.place_tolerance_m and hand_open),
+            "success": bool(gone is None and complete and not dropped
+                            and tilt < criteria.max_tilt_deg and resting
+                            and error <= criteria.place_tolerance_m
+                            and (hand_open or not criteria.hand_open)),
             "task_complete": complete,
             "task_time_s": task_time,
             "phase_times_s": phase_times,
