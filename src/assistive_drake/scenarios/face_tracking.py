@@ -17,6 +17,7 @@ from matplotlib.figure import Figure
 from pydrake.geometry import Meshcat
 from pydrake.systems.framework import Context, DiagramBuilder
 
+from ..analysis.perception_plots import plot_face_tracking
 from ..control.face_offset_servo import FaceOffsetServo, FaceOffsetServoParams
 from ..head_script import HeadScript, add_head_script
 from ..parts import BuiltDiagram, add_face_tracker, add_logs, finish
@@ -127,7 +128,6 @@ def _metrics(built: BuiltDiagram, R_WS: np.ndarray):
 
 
 def _figure(built: BuiltDiagram):
-    from ..analysis.perception_plots import plot_face_tracking
 
     def figure(context: Context) -> Figure:
         frames, log = built.part("frame_logs").read(context), built.logs.read(context)

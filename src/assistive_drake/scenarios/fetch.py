@@ -37,6 +37,7 @@ from pydrake.systems.framework import Context, DiagramBuilder
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
+from ..analysis.perception_plots import plot_fetch
 from ..hmi import GestureParams, GestureTrigger
 from ..parts import BuiltDiagram, add_logs, finish
 from ..perception import (ArmServoParams, ArmVisualServo, BaseServoParams, BaseVisualServo,
@@ -219,7 +220,6 @@ def _metrics(built: BuiltDiagram):
 
 
 def _figure(built: BuiltDiagram):
-    from ..analysis.perception_plots import plot_fetch
     seq = built.part("fetch_sequencer")
     # Waiting or driving the base: no hand goal yet.
     no_hand_goal = [0] + [1 + i for i, s in enumerate(seq.library.skills) if s.servo == "base"]

@@ -20,7 +20,7 @@ from ..control.virtual_environment import walls_from_params
 from ..grasp_placement import arm_posture_hook
 from ..head_script import HeadScript, add_head_script
 from ..hmi_config import HmiConfig
-from ..parts import BuiltDiagram, add_logs, finish
+from ..parts import BuiltDiagram, add_hmi, add_logs, finish
 from ..perception.frame_position import FramePosition
 from ..scenario import Scenario
 from ..station import add_station
@@ -100,7 +100,6 @@ def profile_source(segments: list[ReachSegment]) -> VelocityProfileSource:
 def _add_hmi_command(builder, scenario, station):
     """The scenario's HMI into ``arm.V_WT_commanded``: its velocity as the linear part."""
     from pydrake.systems.primitives import MatrixGain
-    from ..parts import add_hmi
     where = scenario.source or scenario.name
     hmi = add_hmi(builder, scenario.hmi, where=where)
     if hmi.inputs:
