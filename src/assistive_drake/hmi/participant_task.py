@@ -79,15 +79,16 @@ class ParticipantTask(LeafSystem):
         self._until = [{mode_names.index(m) for m in g.until if m in mode_names}
                        for g in subgoals]
         self._planar = planar
-        self._mode = self.DeclareVectorInputPort("mode", 1)
-        self._targets = self.DeclareVectorInputPort("targets", 9)
-        self._X_WT = self.DeclareVectorInputPort("X_WT", 7)
-        self._state = self.DeclareDiscreteState(np.array([0.0, 0.0]))  # [k, t_start]
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        self._p_WG = self.DeclareVectorOutputPort("p_WG", 3, self._calc_goal)
-        self._cue = self.DeclareVectorOutputPort("trigger_cue", 1, self._calc_cue)
+        self._mode = self.DeclareVectorInputPort(name="mode", size=1)
+        self._targets = self.DeclareVectorInputPort(name="targets", size=9)
+        self._X_WT = self.DeclareVectorInputPort(name="X_WT", size=7)
+        self._state = self.DeclareDiscreteState(model_vector=np.array([0.0, 0.0]))  # [k, t_start]
+        self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period, offset_sec=0.0,
+                                                update=self._update)
+        self._p_WG = self.DeclareVectorOutputPort(name="p_WG", size=3, calc=self._calc_goal)
+        self._cue = self.DeclareVectorOutputPort(name="trigger_cue", size=1, calc=self._calc_cue)
         self._k = self.DeclareVectorOutputPort(
-            "subgoal", 1, lambda c, o: o.SetAtIndex(0, self._x(c)[0]),
+            name="subgoal", size=1, calc=lambda c, o: o.SetAtIndex(0, self._x(c)[0]),
             prerequisites_of_calc={self.xd_ticket()})
 
     @property
