@@ -82,7 +82,7 @@ class ParticipantTask(LeafSystem):
         self._mode = self.DeclareVectorInputPort(name="mode", size=1)
         self._targets = self.DeclareVectorInputPort(name="targets", size=9)
         self._X_WT = self.DeclareVectorInputPort(name="X_WT", size=7)
-        self._state = self.DeclareDiscreteState(model_vector=np.array([0.0, 0.0]))  # [k, t_start]
+        self._state = self.DeclareDiscreteState(vector=np.array([0.0, 0.0]))  # [k, t_start]
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period, offset_sec=0.0,
                                                 update=self._update)
         self._p_WG = self.DeclareVectorOutputPort(name="p_WG", size=3, calc=self._calc_goal)
