@@ -18,11 +18,12 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
+from ..planner import FREE_MODES, SAFE_STOP
+
 __all__ = ["assistive_fraction", "mode_intervals", "plot_task_timeline"]
 
 START_MODE = "MOVE"
-FREE_MODES = ("MOVE", "MOVE_WITH_OBJECT")
-NOT_SKILLS = FREE_MODES + ("SAFE_STOP",)
+NOT_SKILLS = FREE_MODES + (SAFE_STOP,)
 """Modes that are no assistive skill: free control and the stop after a fault."""
 _FREE_LABELS = {"MOVE": "free control, hand empty",
                 "MOVE_WITH_OBJECT": "free control, with object"}

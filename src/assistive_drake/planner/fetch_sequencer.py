@@ -263,6 +263,11 @@ class FetchSequencer(LeafSystem):
         return self._modes.names
 
     @property
+    def modes(self) -> SkillModes:
+        """The modes table (which mode index runs which skill)."""
+        return self._modes
+
+    @property
     def state_layout(self) -> StateLayout:
         """The named slots of the discrete state (what a log of it holds where)."""
         return self._layout

@@ -43,7 +43,7 @@ from ..parts import BuiltDiagram, add_logs, finish
 from ..perception import (ArmServoParams, ArmVisualServo, BaseServoParams, BaseVisualServo,
                           FramePosition, PoseEstimatorParams, SimulatedPoseEstimator,
                           VirtualVisualServoPose, VvsParams)
-from ..planner import FetchParams, FetchSequencer, load_library
+from ..planner import WAIT, FetchParams, FetchSequencer, load_library
 from ..scenario import Scenario
 from ..station import add_station
 from ..validation import ScenarioError, check_number
@@ -167,10 +167,15 @@ def true_goals(built: BuiltDiagram, x_bottle: np.ndarray):
     return seq.base_goal(x_bottle[4:7]), seq.docked_grasp_pose(x_bottle[4:7])
 
 
+def _base_modes(seq: FetchSequencer) -> list[int]:
+    """The modes whose skill drives the base."""
+    return [seq.modes.of_skill(i) for i, s in enumerate(seq.library.skills) if s.servo == "base"]
+
+
 def _metrics(built: BuiltDiagram):
     seq = built.part("fetch_sequencer")
     threshold = np.asarray(built.scenario.drivers.arm.kernel.detector.contact_threshold)
-    driving = [1 + i for i, s in enumerate(seq.library.skills) if s.servo == "base"]
+    driving = _base_modes(seq)
 
     def metrics(initial: Context, final: Context) -> dict:
         log = built.logs.read(final)
@@ -222,7 +227,7 @@ def _metrics(built: BuiltDiagram):
 def _figure(built: BuiltDiagram):
     seq = built.part("fetch_sequencer")
     # Waiting or driving the base: no hand goal yet.
-    no_hand_goal = [0] + [1 + i for i, s in enumerate(seq.library.skills) if s.servo == "base"]
+    no_hand_goal = [seq.modes.free(WAIT)] + _base_modes(seq)
 
     def figure(context: Context) -> Figure:
         log = built.logs.read(context)
