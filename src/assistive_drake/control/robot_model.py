@@ -6,7 +6,8 @@ payload_frame="tcp")``: the arm with the hand welded as one body and a ``payload
 mass the controller sets from its own parameters).
 
 Poses travel between systems as 7-vectors ``[qw, qx, qy, qz, x, y, z]`` (Drake's free-body
-order: unit quaternion, then position) and spatial velocities as ``[ω; v]`` (rotational first).
+order: unit quaternion, then position; :mod:`assistive_drake.pose` converts them) and spatial
+velocities as ``[ω; v]`` (rotational first).
 """
 
 import math
@@ -14,31 +15,17 @@ import typing
 
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
-from pydrake.common.eigen_geometry import Quaternion_
-from pydrake.math import RigidTransform_, atan2, cos, inv, sin, sqrt
+from pydrake.math import atan2, cos, inv, sin, sqrt
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
+from ..pose import pose_from_vector, pose_vector  # re-exported: notebook 02 imports them here
 from . import robot_model_jit
 
 __all__ = ["RobotModel", "RobotKinematics", "pose_vector", "pose_from_vector",
            "quaternion_error", "quaternion_exp", "quaternion_from_rotation_matrix",
            "quaternion_multiply", "rotation_vector", "rotation_error", "scalar_value",
            "scalar_values", "with_base_motion"]
-
-
-def pose_vector(X) -> np.ndarray:
-    """RigidTransform (any scalar) → ``[qw, qx, qy, qz, x, y, z]``."""
-    return np.concatenate([X.rotation().ToQuaternion().wxyz(), X.translation()])
-
-
-def pose_from_vector(x, T=float):
-    """``[qw, qx, qy, qz, x, y, z]`` → RigidTransform_[T]; the quaternion is normalised."""
-    x = np.asarray(x)
-    q = x[:4]
-    norm = sqrt(q @ q)
-    quaternion = Quaternion_[T](wxyz=q / norm)
-    return RigidTransform_[T](quaternion, x[4:7])
 
 
 def _scalars(a) -> list:
