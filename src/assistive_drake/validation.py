@@ -1,13 +1,15 @@
-"""One-line validation errors for scenario files.
+"""One-line validation errors for scenario files and command-line arguments.
 
 :func:`check_schema` walks the untyped YAML against the dataclass (or Drake schema) that
 ``yaml_load_typed`` will fill, so that an unknown key or a wrong type is reported with its
 dotted path (``simulation.duraton``) and the expected type, before Drake's loader — whose
-messages name neither the file nor the path — sees it.
+messages name neither the file nor the path — sees it. :func:`check_number` and
+:func:`number_argument` (an ``argparse`` type) say what a number should be in the same words.
 """
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import math
 import types
@@ -15,7 +17,7 @@ import typing
 
 import numpy as np
 
-__all__ = ["ScenarioError", "check_schema", "check_number", "check_choice"]
+__all__ = ["ScenarioError", "check_schema", "check_number", "check_choice", "number_argument"]
 
 
 class ScenarioError(ValueError):
@@ -134,22 +136,53 @@ def check_schema(schema, node, where: str, path: str) -> None:
         check_schema(fields[key], value, where, _join(path, key))
 
 
-def check_number(where: str, key: str, value: float, *, low: float | None = None,
-                 high: float | None = None, low_open: bool = False) -> None:
-    """Raises :class:`ScenarioError` unless ``value`` is finite and within the bounds."""
+def _expected(noun: str, low: float | None, high: float | None, low_open: bool) -> str:
     bounds = []
     if low is not None:
         bounds.append(f"{'>' if low_open else '>='} {low:g}")
     if high is not None:
         bounds.append(f"<= {high:g}")
-    expected = "a finite number" + (" " + " and ".join(bounds) if bounds else "")
+    return noun + (" " + " and ".join(bounds) if bounds else "")
+
+
+def _within(value, low: float | None, high: float | None, low_open: bool) -> bool:
     ok = isinstance(value, (int, float)) and math.isfinite(value)
     if ok and low is not None:
         ok = value > low if low_open else value >= low
     if ok and high is not None:
         ok = value <= high
-    if not ok:
-        raise ScenarioError(f"{where}: {key}: expected {expected}, got {value!r}")
+    return ok
+
+
+def check_number(where: str, key: str, value: float, *, low: float | None = None,
+                 high: float | None = None, low_open: bool = False) -> None:
+    """Raises :class:`ScenarioError` unless ``value`` is finite and within the bounds."""
+    if not _within(value, low, high, low_open):
+        raise ScenarioError(f"{where}: {key}: expected "
+                            f"{_expected('a finite number', low, high, low_open)}, "
+                            f"got {value!r}")
+
+
+def number_argument(kind: type = float, *, low: float | None = None,
+                    high: float | None = None, low_open: bool = False):
+    """An ``argparse`` ``type=`` reading a ``kind`` (``float``: finite; ``int``) within the
+    bounds, so that a bad number is argparse's one-line usage error (exit 2) saying what was
+    expected, e.g. ``expected a finite number > 0, got '-3'``."""
+    noun = "an integer" if kind is int else "a finite number"
+
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"expected {'an integer' if kind is int else 'a number'}, got {text!r}") \
+                from None
+        if not _within(value, low, high, low_open):
+            raise argparse.ArgumentTypeError(
+                f"expected {_expected(noun, low, high, low_open)}, got {text!r}")
+        return value
+
+    return parse
 
 
 def check_choice(where: str, key: str, value: str, choices: tuple[str, ...]) -> None:
