@@ -25,9 +25,9 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 from assistive_drake.analysis import save_figure
 from assistive_drake.analysis.decoding_plots import plot_correlation_vs_units
+from assistive_drake.experiments.calibration import calibrate, decoding_vs_units, evaluate
 from assistive_drake.hmi import (CalibrationParams, KalmanVelocityDecoder, OpenLoopParams,
-                                 calibrate, evaluate, steady_state_covariance)
-from assistive_drake.hmi.calibration import decoding_vs_units
+                                 steady_state_covariance)
 from assistive_drake.hmi.kalman_model import kalman_step, steady_state_step
 
 

@@ -17,8 +17,8 @@ def plot_correlation_vs_units(results: dict, bars: dict | None = None) -> Figure
 
     Args:
         results: {dims: [{"units", "seed", "correlation"}]} (from
-            :func:`~assistive_drake.hmi.calibration.decoding_vs_units`); several seeds per
-            unit count are drawn as mean and min–max.
+            :func:`~assistive_drake.experiments.calibration.decoding_vs_units`); several
+            seeds per unit count are drawn as mean and min–max.
         bars: {dims: the issue's bar} drawn as dashed lines (default 0.9 for 2-D, 0.8 3-D).
     """
     bars = bars if bars is not None else {2: 0.9, 3: 0.8}

@@ -17,9 +17,17 @@ import os
 import sys
 from pathlib import Path
 
-from ._args import nonnegative_int, positive_int
+import numpy as np
+
+from ..experiments.calibration import calibrate, evaluate
+from ..hmi import CalibrationParams, SimulatedParticipantParams, save_decoder
+from ..typed_yaml import replace_nested
+from ..validation import number_argument
 
 __all__ = ["decoder_path", "register"]
+
+_COUNT = number_argument(int, low=0)
+_POSITIVE_COUNT = number_argument(int, low=1)
 
 
 def register(subparsers) -> None:
@@ -35,18 +43,18 @@ def register(subparsers) -> None:
     p.add_argument("--out", default=None, metavar="FILE|DIR",
                    help="decoder file to write (.npz), or an existing folder to write "
                         "decoder_<dims>d.npz in (default: out/decoder_<dims>d.npz)")
-    p.add_argument("--seed", type=nonnegative_int, default=0,
+    p.add_argument("--seed", type=_COUNT, default=0,
                    help="seed of the target orders (default 0)")
-    p.add_argument("--participant-seed", type=nonnegative_int, default=None,
+    p.add_argument("--participant-seed", type=_COUNT, default=None,
                    help="seed of the participant's neurons (default: the default participant)")
-    p.add_argument("--units", type=nonnegative_int, default=None,
+    p.add_argument("--units", type=_COUNT, default=None,
                    help="well-tuned units of the participant (default 15)")
-    p.add_argument("--blocks", type=positive_int, default=None,
+    p.add_argument("--blocks", type=_POSITIVE_COUNT, default=None,
                    help="repetitions of the open-loop listing (default 8)")
-    p.add_argument("--runs", type=nonnegative_int, default=None,
+    p.add_argument("--runs", type=_COUNT, default=None,
                    help="closed-loop runs, each followed by a refit (default 4; 0: open loop "
                         "only)")
-    p.add_argument("--trials", type=positive_int, default=None,
+    p.add_argument("--trials", type=_POSITIVE_COUNT, default=None,
                    help="out-and-back trials per closed-loop run (default 8)")
     p.add_argument("--no-evaluate", action="store_true",
                    help="skip the held-out evaluation session")
@@ -74,13 +82,6 @@ def decoder_path(out: str | None, dims: int) -> Path:
 
 
 def _run(args) -> int:
-    import numpy as np
-
-    from ..hmi import (CalibrationParams, SimulatedParticipantParams, calibrate, evaluate,
-                       save_decoder)
-
-    from ..typed_yaml import replace_nested
-
     chosen = {"open_loop.blocks": args.blocks, "closed_loop_runs": args.runs,
               "closed_loop.trials": args.trials}
     params = replace_nested(CalibrationParams(dims=args.dims),

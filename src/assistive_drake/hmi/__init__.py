@@ -9,7 +9,7 @@ Every source here has the same two outputs, ``velocity`` (2 or 3, m/s, world fra
 """
 
 from .calibration import (CalibrationParams, CalibrationResult, SessionLog, axis_correlations,
-                          calibrate, evaluate, run_session)
+                          encode_session, fit_decoder, fit_decoder_and_trigger, refit_labels)
 from .center_out_closed_loop import ClosedLoopCenterOut, ClosedLoopParams
 from .center_out_open_loop import (CenterOutLayout, OpenLoopCenterOut, OpenLoopParams,
                                    OpenLoopSchedule)
@@ -40,8 +40,8 @@ __all__ = [
     "ParticipantParams", "ParticipantTask", "ScriptedHmiSource", "SessionLog", "SimulatedParticipant",
     "SimulatedParticipantParams", "SubGoal", "SwitchCommand", "SwitchHmiSource", "SwitchParams",
     "TriggerClassifier", "TriggerModel", "TriggerParams", "UdpHmiParams", "UdpHmiSource",
-    "VoiceCommand", "axis_correlations", "calibrate", "decode_counts", "evaluate",
-    "fit_kalman", "fit_trigger", "load_decoder", "pack_packet", "parse_packet",
-    "run_session", "run_trigger", "save_decoder", "score_triggers",
+    "VoiceCommand", "axis_correlations", "decode_counts", "encode_session", "fit_decoder",
+    "fit_decoder_and_trigger", "fit_kalman", "fit_trigger", "load_decoder", "pack_packet",
+    "parse_packet", "refit_labels", "run_trigger", "save_decoder", "score_triggers",
     "steady_state_covariance",
 ]

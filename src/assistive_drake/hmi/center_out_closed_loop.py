@@ -4,7 +4,8 @@ Vogel et al. 2015 §5.2: from the home target the participant moves to one rando
 peripheral target; after acquiring it, or after a 20 s time limit, the robot is repositioned
 at the exact target location and the participant moves it back home. Erroneous motion is
 attenuated (D17, D18, :class:`~assistive_drake.hmi.ErrorAttenuation`) with α raised from 0 to
-1 over the training; the decoder is refitted between runs (:mod:`~assistive_drake.hmi.calibration`).
+1 over the training; the decoder is refitted between runs
+(:mod:`~assistive_drake.experiments.calibration`).
 """
 
 # No `from __future__ import annotations`: ClosedLoopParams is loaded from scenario YAML.

@@ -6,8 +6,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from assistive_drake.hmi import (CalibrationParams, ClosedLoopParams, OpenLoopParams,
-                                 calibrate, evaluate)
+from assistive_drake.experiments.calibration import calibrate, evaluate, run_session
+from assistive_drake.hmi import (CalibrationParams, ClosedLoopParams, OpenLoopCenterOut,
+                                 OpenLoopParams, SimulatedParticipantParams)
 from assistive_drake.hmi.center_out_open_loop import PHASE_GRASP, OpenLoopSchedule
 
 
@@ -97,7 +98,6 @@ def test_session_starts_at_rest():
     first target is shown (1 s) and perceived (+ 0.3 s reaction time) — but for a tiny pull
     back home when it sees the cursor start to leave (0.2 s visual delay) before it has
     perceived the new target."""
-    from assistive_drake.hmi import OpenLoopCenterOut, SimulatedParticipantParams, run_session
     log = run_session(OpenLoopCenterOut(params=OpenLoopParams(blocks=1)),
                       SimulatedParticipantParams())
     np.testing.assert_array_equal(log["velocity_intended"][log.t < 1.2], 0.0)
