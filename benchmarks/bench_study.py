@@ -14,7 +14,7 @@ from pathlib import Path
 
 from common import emit
 
-from assistive_drake.study import load_study, run_study
+from assistive_drake.experiments.study import load_study, run_study
 
 
 def main():

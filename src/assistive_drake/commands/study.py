@@ -1,4 +1,5 @@
-"""``assistive-drake study NAME``: a Monte Carlo study on Dask (:mod:`assistive_drake.study`).
+"""``assistive-drake study NAME``: a Monte Carlo study on Dask
+(:mod:`assistive_drake.experiments.study`).
 
 On one machine nothing needs starting: ``--workers W`` runs an in-process ``LocalCluster``
 of W worker processes. On several, start a scheduler and workers (with this package
@@ -9,10 +10,17 @@ installed on each), then point the study at the scheduler::
     assistive-drake study drinking_units --scheduler tcp://HOST:8786
 """
 
+import signal
 import sys
 from pathlib import Path
 
-from ._args import positive_int
+from ..analysis.study_summary import write_summary
+from ..experiments.study import load_study, run_study
+from ..validation import ScenarioError, number_argument
+
+__all__ = ["register"]
+
+_COUNT = number_argument(int, low=1)
 
 
 def register(subparsers) -> None:
@@ -23,9 +31,9 @@ def register(subparsers) -> None:
                     "the trials per cell, on Dask. Each finished trial is appended to "
                     "DIR/trials.jsonl at once; then DIR/summary.{csv,md,png}.")
     p.add_argument("name", metavar="NAME", help="study name or .study.yaml file")
-    p.add_argument("--trials", type=positive_int, default=None,
+    p.add_argument("--trials", type=_COUNT, default=None,
                    help="trials per cell (default: the file's trials_per_cell)")
-    p.add_argument("--workers", type=positive_int, default=2,
+    p.add_argument("--workers", type=_COUNT, default=2,
                    help="worker processes of the local cluster (default 2)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="an existing Dask scheduler (tcp://HOST:8786) instead of a local one")
@@ -38,11 +46,6 @@ def register(subparsers) -> None:
 
 
 def _run(args) -> int:
-    import signal
-
-    from ..analysis.study_summary import write_summary
-    from ..study import load_study, run_study
-    from ..validation import ScenarioError
     # SIGTERM ends the study like Ctrl-C: the finished trials are in trials.jsonl already,
     # and the local cluster's worker processes are shut down on the way out.
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))

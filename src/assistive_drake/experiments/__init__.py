@@ -1,9 +1,16 @@
 """Code that builds and runs diagrams to measure something (DESIGN §2): the fault matrix, the
-face-contact trials (ISO/TS 15066) and grasp-placement runs."""
+face-contact trials (ISO/TS 15066), grasp-placement runs, the decoder's calibration sessions,
+a scenario's poles, and Monte Carlo studies on Dask."""
 
+from .calibration import calibrate, decoding_vs_units, evaluate, run_session
 from .face_contact import CASES, ContactTrial, face_contact_trial
 from .fault_matrix import FaultCase, default_cases, run_case, run_matrix
+from .linearization import linearize_scenario
 from .placement import PlacementRun, run_placement, set_placement
+from .study import Study, StudyGrid, TrialSpec, load_study, run_study, run_trial
 
-__all__ = ["CASES", "ContactTrial", "FaultCase", "PlacementRun", "default_cases",
-           "face_contact_trial", "run_case", "run_matrix", "run_placement", "set_placement"]
+__all__ = ["CASES", "ContactTrial", "FaultCase", "PlacementRun", "Study", "StudyGrid",
+           "TrialSpec", "calibrate", "decoding_vs_units", "default_cases", "evaluate",
+           "face_contact_trial", "linearize_scenario", "load_study", "run_case",
+           "run_matrix", "run_placement", "run_session", "run_study", "run_trial",
+           "set_placement"]

@@ -23,10 +23,23 @@ import time
 import typing
 from pathlib import Path
 
-from .validation import ScenarioError, check_choice, check_number, check_schema
+from pydrake.common.yaml import yaml_load
+from tqdm.auto import tqdm
 
-__all__ = ["Study", "StudyGrid", "TrialSpec", "load_study", "run_study", "run_trial",
-           "study_path", "trial_specs"]
+from .. import __version__
+from ..allocator import active_allocator
+from ..build import build_diagram
+from ..hmi import CalibrationParams, load_decoder, save_decoder
+from ..resources import diagrams_dir
+from ..scenario_files import load_scenario, scenario_path
+from ..simulate import simulate
+from ..tasks import TaskOptions, apply_options
+from ..typed_yaml import load_typed
+from ..validation import ScenarioError, check_choice, check_number, check_schema
+from .calibration import calibrate
+
+__all__ = ["Study", "StudyGrid", "TrialSpec", "load_study", "read_results", "run_study",
+           "run_trial", "study_path", "trial_specs"]
 
 _SUFFIX = ".study.yaml"
 #: Metrics every results line keeps (those the scenario's metrics have).
@@ -110,7 +123,6 @@ class TrialSpec:
 
 
 def study_path(name_or_path: str) -> Path:
-    from .resources import diagrams_dir
     text = str(name_or_path)
     if text.endswith((".yaml", ".yml")) or "/" in text:
         path = Path(text)
@@ -126,9 +138,6 @@ def study_path(name_or_path: str) -> Path:
 
 def load_study(name_or_path: str) -> Study:
     """A study file, checked (one-line :class:`ScenarioError` for any mistake)."""
-    from pydrake.common.yaml import yaml_load
-
-    from .typed_yaml import load_typed
     path = study_path(name_or_path)
     where, text = str(path), path.read_text()
     try:
@@ -144,12 +153,11 @@ def load_study(name_or_path: str) -> Study:
     study = dataclasses.replace(load_typed(Study, raw), source=where,
                                 name=path.name.removesuffix(_SUFFIX).removesuffix(".yaml"))
     study.check(where)
-    scenario = _scenario_source(study)
-    from .scenario_files import load_scenario
-    s = load_scenario(scenario)
-    if s.diagram not in ("drinking", "pick_place"):
-        raise ScenarioError(f"{where}: scenario: a study runs task scenarios (drinking, "
-                            f"pick_place), got diagram {s.diagram!r}")
+    s = load_scenario(_scenario_source(study))
+    if s.diagram != "assisted_task":
+        raise ScenarioError(f"{where}: scenario: a study runs task scenarios (diagram "
+                            f"assisted_task: drinking, pick_place, ...), got diagram "
+                            f"{s.diagram!r}")
     return study
 
 
@@ -161,7 +169,6 @@ def _scenario_source(study: Study) -> str:
 def _participant(scenario, cell: dict):
     """The cell's participant (SimulatedParticipantParams) and whether it is the decoder
     file's own (None, False for the ideal HMI)."""
-    from .hmi import load_decoder
     if cell.get("hmi") == "ideal" or scenario.hmi.participant is None:
         return None, False
     c = scenario.hmi.participant
@@ -179,10 +186,6 @@ def _participant(scenario, cell: dict):
 
 def _cell_scenario(spec: TrialSpec):
     """The scenario of one trial: the cell's conditions and seed applied (a new object)."""
-    import argparse
-
-    from .tasks.assisted_task import apply_arguments
-    from .scenario_files import load_scenario
     cell = dict(spec.cell)
     s = load_scenario(spec.scenario)
     s = dataclasses.replace(s, simulation=dataclasses.replace(s.simulation, seed=spec.seed),
@@ -196,8 +199,9 @@ def _cell_scenario(spec: TrialSpec):
         if spec.decoder:
             hmi = dataclasses.replace(hmi, decoder=spec.decoder)
         s = dataclasses.replace(s, hmi=dataclasses.replace(s.hmi, participant=hmi))
-    s = apply_arguments(s, argparse.Namespace(assistance=cell.get("assistance"),
-                                              hmi=cell.get("hmi")))
+    assistance = cell.get("assistance")
+    s = apply_options(s, TaskOptions(
+        assistance=None if assistance is None else assistance == "on", hmi=cell.get("hmi")))
     if cell.get("hmi") == "ideal" and "visual_delay_s" in cell:
         ideal = s.hmi.ideal
         s = dataclasses.replace(s, hmi=dataclasses.replace(s.hmi, ideal=dataclasses.replace(
@@ -208,15 +212,11 @@ def _cell_scenario(spec: TrialSpec):
 
 def run_trial(spec: TrialSpec) -> dict:
     """Runs one trial and returns its results line (a ``failed`` line if it raises)."""
-    from . import __version__
-    from .allocator import active_allocator
     line = {"key": spec.key, "cell": dict(spec.cell), "seed": spec.seed,
             "version": __version__, "scenario_hash": _hash(spec.scenario),
             "allocator": active_allocator()}
     start = time.perf_counter()
     try:
-        from .build import build_diagram
-        from .simulate import simulate
         scenario = _cell_scenario(spec)
         result = simulate(build_diagram(scenario), spec.duration or None, progress=False,
                           record=False)
@@ -230,7 +230,6 @@ def run_trial(spec: TrialSpec) -> dict:
 
 
 def _hash(scenario: str) -> str:
-    from .scenario_files import scenario_path
     try:
         return hashlib.sha256(scenario_path(scenario).read_bytes()).hexdigest()[:12]
     except (OSError, ScenarioError):
@@ -247,7 +246,6 @@ class _Calibration:
 
 
 def _calibrate(job: _Calibration) -> str:
-    from .hmi import CalibrationParams, calibrate, save_decoder
     params = CalibrationParams(dims=job.dims, closed_loop_runs=job.runs)
     result = calibrate(params, job.participant)
     tmp = Path(job.path).with_suffix(".tmp.npz")
@@ -260,7 +258,6 @@ def _calibrate(job: _Calibration) -> str:
 
 def trial_specs(study: Study, out: Path, trials_per_cell: int | None = None):
     """(trial specs, calibrations they need) of the study, in its order."""
-    from .scenario_files import load_scenario
     scenario = _scenario_source(study)
     base = load_scenario(scenario)
     n = trials_per_cell or study.trials_per_cell
@@ -301,9 +298,10 @@ def run_study(study: Study, out: Path, *, workers: int = 1, scheduler: str | Non
     (otherwise an existing file is an error). ``trial``: what runs one
     :class:`TrialSpec` into its line on a worker (default :func:`run_trial`; a wrapper must
     be importable by the workers)."""
+    # Dask's distributed takes 1.5 s to import: only a study's run needs it, not the CLI
+    # that imports this module to load study files.
     import dask
     from distributed import Client, LocalCluster, as_completed
-    from tqdm.auto import tqdm
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     results = out / "trials.jsonl"

@@ -1,4 +1,4 @@
-"""Monte Carlo studies (assistive_drake.study, `assistive-drake study`): the file, the grid,
+"""Monte Carlo studies (assistive_drake.experiments.study, `assistive-drake study`): the file, the grid,
 trials on 1 and 2 Dask workers, resuming after a kill, a trial that raises, a worker that
 dies, the summary."""
 
@@ -14,8 +14,8 @@ import pytest
 
 from assistive_drake.analysis.study_summary import (failure_reason, summarize, wilson_interval,
                                                     write_summary)
-from assistive_drake.study import TrialSpec, load_study, read_results, run_study, run_trial, \
-    trial_specs
+from assistive_drake.experiments.study import (TrialSpec, load_study, read_results, run_study,
+                                              run_trial, trial_specs)
 from assistive_drake.validation import ScenarioError
 
 CLI = [sys.executable, "-m", "assistive_drake.cli"]
