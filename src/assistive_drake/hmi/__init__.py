@@ -17,9 +17,12 @@ from .decoder_file import DecoderFile, load_decoder, save_decoder
 from .error_attenuation import ErrorAttenuation, ErrorAttenuation_
 from .fuzzy_command_interpreter import FuzzyCommandInterpreter, FuzzyParams, VoiceCommand
 from .gesture_trigger import GESTURES, GestureParams, GestureTrigger
+from .joystick_input import JoystickReader
 from .kalman_model import (KalmanDecoderParams, decode_counts, fit_kalman,
                            steady_state_covariance)
 from .kalman_velocity_decoder import KalmanVelocityDecoder, KalmanVelocityDecoder_
+from .keyboard_input import KeyboardMapper, parse_keys
+from .line_input import parse_line
 from .neural_population import NeuralPopulation, NeuralPopulationParams
 from .participant_intent import ParticipantIntent, ParticipantParams
 from .participant_task import ParticipantTask, SubGoal
@@ -28,20 +31,21 @@ from .simulated_participant import SimulatedParticipant, SimulatedParticipantPar
 from .switch_hmi_source import SwitchCommand, SwitchHmiSource, SwitchParams
 from .trigger_classifier import (TriggerClassifier, TriggerModel, TriggerParams, fit_trigger,
                                  run_trigger, score_triggers)
+from .udp_hmi_sender import UdpHmiSender
 from .udp_hmi_source import UdpHmiParams, UdpHmiSource, pack_packet, parse_packet
 
 __all__ = [
     "CalibrationParams", "CalibrationResult", "CenterOutLayout", "ClosedLoopCenterOut",
     "ClosedLoopParams", "DecoderFile", "ErrorAttenuation", "ErrorAttenuation_",
     "FuzzyCommandInterpreter", "FuzzyParams", "GESTURES", "GestureParams", "GestureTrigger",
-    "KalmanDecoderParams", "KalmanVelocityDecoder",
-    "KalmanVelocityDecoder_", "NeuralPopulation", "NeuralPopulationParams",
-    "OpenLoopCenterOut", "OpenLoopParams", "OpenLoopSchedule", "ParticipantIntent",
-    "ParticipantParams", "ParticipantTask", "ScriptedHmiSource", "SessionLog", "SimulatedParticipant",
+    "JoystickReader", "KalmanDecoderParams", "KalmanVelocityDecoder", "KalmanVelocityDecoder_",
+    "KeyboardMapper", "NeuralPopulation", "NeuralPopulationParams", "OpenLoopCenterOut",
+    "OpenLoopParams", "OpenLoopSchedule", "ParticipantIntent", "ParticipantParams",
+    "ParticipantTask", "ScriptedHmiSource", "SessionLog", "SimulatedParticipant",
     "SimulatedParticipantParams", "SubGoal", "SwitchCommand", "SwitchHmiSource", "SwitchParams",
-    "TriggerClassifier", "TriggerModel", "TriggerParams", "UdpHmiParams", "UdpHmiSource",
-    "VoiceCommand", "axis_correlations", "decode_counts", "encode_session", "fit_decoder",
-    "fit_decoder_and_trigger", "fit_kalman", "fit_trigger", "load_decoder", "pack_packet",
-    "parse_packet", "refit_labels", "run_trigger", "save_decoder", "score_triggers",
-    "steady_state_covariance",
+    "TriggerClassifier", "TriggerModel", "TriggerParams", "UdpHmiParams", "UdpHmiSender",
+    "UdpHmiSource", "VoiceCommand", "axis_correlations", "decode_counts", "encode_session",
+    "fit_decoder", "fit_decoder_and_trigger", "fit_kalman", "fit_trigger", "load_decoder",
+    "pack_packet", "parse_keys", "parse_line", "parse_packet", "refit_labels", "run_trigger",
+    "save_decoder", "score_triggers", "steady_state_covariance",
 ]
