@@ -8,11 +8,11 @@ Build a scenario's diagram, simulate it, write its replay::
 """
 
 from .build import BuiltDiagram, build_diagram
+from .robot_plant import make_robot_plant
 from .scenario import Scenario, ScenarioError
 from .scenario_files import available_scenarios, load_scenario
 from .simulate import RunResult, simulate, write_html, write_metrics
 from .station import Station, add_station
-from .robot_plant import make_robot_plant
 
 __all__ = [
     "BuiltDiagram", "RunResult", "Scenario", "ScenarioError", "Station", "add_station",

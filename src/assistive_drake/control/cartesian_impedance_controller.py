@@ -12,8 +12,9 @@ from pydrake.systems.framework import (BasicVector_, LeafSystem_, NumericParamet
                                        ValueProducer)
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from .robot_model import (RobotModel, with_base_motion, _scalars, _sqrt, quaternion_error,
-                          quaternion_from_rotation_matrix)
+from ..validation import check_number
+from .robot_model import (RobotModel, _scalars, _sqrt, quaternion_error,
+                          quaternion_from_rotation_matrix, with_base_motion)
 
 __all__ = ["CartesianImpedanceController", "CartesianImpedanceController_",
            "CartesianImpedanceParams", "LimitedTorque", "impedance_stiffness",
@@ -39,7 +40,6 @@ class CartesianImpedanceParams:
     """DH frame 3 of arm7 sits at the elbow (where joint 4's axis crosses the arm)."""
 
     def check(self, where: str, key: str) -> None:
-        from ..validation import check_number
         for name in ("translational_stiffness", "rotational_stiffness", "damping_ratio",
                      "elbow_stiffness", "elbow_damping", "payload_kg"):
             check_number(where, f"{key}.{name}", getattr(self, name), low=0.0)

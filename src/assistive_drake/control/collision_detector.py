@@ -10,6 +10,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from ..validation import ScenarioError, check_number
 from .robot_model import RobotModel, scalar_values
 
 __all__ = ["CollisionDetector", "CollisionDetector_", "CollisionDetectorParams",
@@ -31,7 +32,6 @@ class CollisionDetectorParams:
     tcp_frame: str = "tcp"
 
     def check(self, where: str, key: str) -> None:
-        from ..validation import ScenarioError, check_number
         for i, value in enumerate(self.contact_threshold):
             check_number(where, f"{key}.contact_threshold[{i}]", value, low=0.0,
                          low_open=True)

@@ -10,6 +10,7 @@ from pydrake.math import sqrt
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from ..validation import ScenarioError, check_number
 from .robot_model import _scalars, quaternion_error, quaternion_exp, quaternion_multiply
 
 __all__ = ["DesiredPoseIntegrator", "DesiredPoseIntegrator_", "DesiredPoseIntegratorParams",
@@ -50,7 +51,6 @@ class DesiredPoseIntegratorParams:
     k = 75 N/mm is 0.12 m/s; this keeps a third of margin."""
 
     def check(self, where: str, key: str) -> None:
-        from ..validation import ScenarioError, check_number
         for f in dataclasses.fields(self):
             if f.name == "slow_center":
                 continue

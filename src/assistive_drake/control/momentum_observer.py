@@ -8,6 +8,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from ..validation import ScenarioError, check_number
 from .robot_model import RobotModel, with_base_motion
 
 __all__ = ["MomentumObserver", "MomentumObserver_", "MomentumObserverParams",
@@ -25,7 +26,6 @@ class MomentumObserverParams:
     the ``payload_kg`` input is not connected."""
 
     def check(self, where: str, key: str) -> None:
-        from ..validation import ScenarioError, check_number
         check_number(where, f"{key}.gain", self.gain, low=0.0, low_open=True)
         check_number(where, f"{key}.period", self.period, low=0.0, low_open=True)
         check_number(where, f"{key}.payload_kg", self.payload_kg, low=0.0)

@@ -19,11 +19,9 @@ from pydrake.math import atan2, cos, inv, sin, sqrt
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from ..pose import pose_from_vector, pose_vector  # re-exported: notebook 02 imports them here
 from . import robot_model_jit
 
-__all__ = ["RobotModel", "RobotKinematics", "pose_vector", "pose_from_vector",
-           "quaternion_error", "quaternion_exp", "quaternion_from_rotation_matrix",
+__all__ = ["RobotModel", "RobotKinematics", "quaternion_error", "quaternion_exp", "quaternion_from_rotation_matrix",
            "quaternion_multiply", "rotation_vector", "rotation_error", "scalar_value",
            "scalar_values", "with_base_motion"]
 

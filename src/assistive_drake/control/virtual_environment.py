@@ -11,6 +11,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from ..validation import ScenarioError, check_number
 from .robot_model import RobotModel, scalar_values
 
 __all__ = ["VirtualEnvironment", "VirtualEnvironment_", "VirtualEnvironmentParams", "Wall",
@@ -36,7 +37,6 @@ class VirtualEnvironmentParams:
     tcp_frame: str = "tcp"
 
     def check(self, where: str, key: str) -> None:
-        from ..validation import ScenarioError, check_number
         for name in ("box_min", "box_max") + (("head_center",) if self.head_center else ()):
             value = getattr(self, name)
             if len(value) != 3:

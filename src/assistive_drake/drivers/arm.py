@@ -12,13 +12,12 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ZeroOrderHold
 
 from ..base import BaseMotionTorque
+from ..control import (ArmControlKernel, ArmControlKernelParams, CartesianImpedanceController,
+                       CollisionDetector, DesiredPoseIntegrator, JointHoldController,
+                       MomentumObserver, TcpKinematics, VirtualEnvironment)
+from ..robot_plant import make_robot_plant, root_weld
 from ..safety import (ActuatorFaults, EncoderFaults, JointBrakes, JointHealthMonitor,
                       SafeStateTorque, TorqueSensorFaults, check_faults, lock_joints)
-from ..control import (ArmControlKernel, ArmControlKernelParams,
-                       CartesianImpedanceController, CollisionDetector, DesiredPoseIntegrator,
-                       JointHoldController, MomentumObserver, TcpKinematics,
-                       VirtualEnvironment)
-from ..robot_plant import make_robot_plant, root_weld
 from ..validation import ScenarioError, check_number
 from .common import DriverPorts, one_kind
 

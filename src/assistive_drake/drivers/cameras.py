@@ -13,6 +13,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.sensors import RgbdSensorDiscrete
 
 from ..perception.camera import CameraParams, ensure_vtk_renderer, rgbd_sensor
+from ..safety import CameraBlackout
 from ..validation import ScenarioError
 from .common import DriverPorts
 
@@ -73,7 +74,6 @@ def add_camera_driver(builder: DiagramBuilder, station, name: str,
     blackouts = [f for f in station.scenario.faults if f.kind == "camera_blackout"
                  and f.camera in ("", name)]
     if blackouts:
-        from ..safety import CameraBlackout
         blackout = builder.AddNamedSystem(f"{name}_blackout", CameraBlackout(blackouts))
         builder.Connect(outputs["rgb_image"], blackout.get_input_port_image())
         outputs["rgb_image"] = blackout.get_output_port_image()

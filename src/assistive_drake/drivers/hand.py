@@ -26,11 +26,11 @@ from ..control import JointHoldController
 from ..control.joint_hold_blocks import add_joint_hold_blocks
 from ..hand import (FingerJointDrive, FingerJointDriveParams, FingerPdCascade,
                     FingerPdCascadeParams, FingerTorqueSensor, FingerTorqueSensorParams,
-                    FrictionConeGraspCheck, FrictionConeGraspCheckParams,
-                    HandDriverParams, HandKinematics)
+                    FrictionConeGraspCheck, FrictionConeGraspCheckParams, HandDriverParams,
+                    HandKinematics)
 from ..hand import HandDriver as GraspPlanner  # the system; HandDriver here is the config
-from ..hand.finger_loop_blocks import (cascade_state_space, drive_state_space,
-                                       sensor_state_space, torque_filter_state_space)
+from ..hand.finger_loop_blocks import (cascade_state_space, drive_state_space, sensor_state_space,
+                                       torque_filter_state_space)
 from ..hand.finger_loop_rest import FingerLoopRest, finger_loop_rest
 from ..hand.finger_torque_noise import FingerTorqueNoise
 from ..hand.friction_cone_grasp_check import filter_factor

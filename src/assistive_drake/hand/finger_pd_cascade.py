@@ -10,7 +10,7 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from ..validation import check_number
+from ..validation import ScenarioError, check_number
 
 __all__ = ["FingerPdCascade", "FingerPdCascadeParams", "FingerPdCascade_"]
 
@@ -51,7 +51,6 @@ class FingerPdCascadeParams:
         for name in ("kp", "kd"):
             values = getattr(self, name)
             if len(values) != 3:
-                from ..validation import ScenarioError
                 raise ScenarioError(f"{where}: {key}.{name}: expected 3 numbers (abduction, "
                                     f"proximal, distal), got {len(values)}")
             for i, v in enumerate(values):

@@ -30,6 +30,9 @@ from pathlib import Path
 import numpy as np
 
 from .kalman_model import KalmanDecoderParams
+from .neural_population import NeuralPopulationParams
+from .participant_intent import ParticipantParams
+from .simulated_participant import SimulatedParticipantParams
 from .trigger_classifier import TriggerModel, TriggerParams
 
 __all__ = ["save_decoder", "load_decoder", "DecoderFile", "FORMAT", "FORMAT_VERSION"]
@@ -47,9 +50,6 @@ class DecoderFile:
     def participant(self):
         """The :class:`SimulatedParticipantParams` the decoder was calibrated on (from the
         metadata written by ``assistive-drake calibrate``), or None."""
-        from .neural_population import NeuralPopulationParams
-        from .participant_intent import ParticipantParams
-        from .simulated_participant import SimulatedParticipantParams
         d = self.metadata.get("participant")
         if not isinstance(d, dict):
             return None

@@ -9,12 +9,12 @@ import math
 import typing
 
 import numpy as np
-from pydrake.common.eigen_geometry import Quaternion
 from pydrake.common.value import Value
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from ..hand.hand_driver import HandMode
+from ..pose import pose_from_vector, pose_vector
 from ..validation import ScenarioError, check_number
 from .skill_machine import (WAIT, RecordLog, SkillModes, StateLayout, Transition, first_exit,
                             hand_command)
@@ -57,15 +57,6 @@ class FetchParams:
                      high=math.pi)
         for name in ("goal_freeze_distance", "period"):
             check_number(where, f"{key}.{name}", getattr(self, name), low=0.0, low_open=True)
-
-
-def _pose(x) -> RigidTransform:
-    q = np.asarray(x[:4], dtype=float)
-    return RigidTransform(Quaternion(q / np.linalg.norm(q)), np.asarray(x[4:7], dtype=float))
-
-
-def _vector(X: RigidTransform) -> np.ndarray:
-    return np.r_[X.rotation().ToQuaternion().wxyz(), X.translation()]
 
 
 def planar(x, y, theta) -> RigidTransform:
@@ -368,15 +359,15 @@ class FetchSequencer(LeafSystem):
         x = self._inputs["X_CO"].Eval(context)
         if (self._inputs["vvs_valid"].Eval(context)[0] >= 0.5 and np.all(np.isfinite(x))
                 and np.linalg.norm(x[:4]) > 1e-9):
-            X_BO = self._X_BC.multiply(_pose(x))
-            state[self._layout.object] = _vector(X_BO)
+            X_BO = self._X_BC.multiply(pose_from_vector(x))
+            state[self._layout.object] = pose_vector(X_BO)
             state[self._layout.object_set] = 1.0
             return X_BO
         return None
 
     def _last_object(self, state) -> RigidTransform | None:
         L = self._layout
-        return _pose(state[L.object]) if state[L.object_set] > 0.5 else None
+        return pose_from_vector(state[L.object]) if state[L.object_set] > 0.5 else None
 
     def _arm_goal(self, X_BO: RigidTransform, back: float, up: float) -> np.ndarray:
         """The hand goal in the base frame: the grasp at the (upright) object, its approach
@@ -386,7 +377,7 @@ class FetchSequencer(LeafSystem):
         X_BT = RigidTransform(self.upright_position(X_BO)).multiply(
             self.grasp_pose_in_object())
         approach = X_BT.rotation().matrix()[:, 2]
-        return _vector(RigidTransform(X_BT.rotation(), X_BT.translation() - back * approach
+        return pose_vector(RigidTransform(X_BT.rotation(), X_BT.translation() - back * approach
                                       + [0.0, 0.0, up]))
 
     def _set_arm_goal(self, skill: Skill, context, state, t) -> None:
@@ -408,7 +399,7 @@ class FetchSequencer(LeafSystem):
                     and np.linalg.norm(pose[:2] - state[L.goal][:2]) < p.goal_freeze_distance)
             x_WO = self._inputs["X_WO"].Eval(context)
             if X_BO is not None and np.all(np.isfinite(x_WO)) and not near:
-                state[L.goal] = self.base_goal(self.upright_position(_pose(x_WO)))
+                state[L.goal] = self.base_goal(self.upright_position(pose_from_vector(x_WO)))
                 state[L.goal_set] = 1.0
             return {"base_done": near and self._inputs["base_done"].Eval(context)[0] >= 0.5}
         if skill.servo == "arm":

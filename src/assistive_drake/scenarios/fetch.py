@@ -30,9 +30,7 @@ import typing
 
 import numpy as np
 from matplotlib.figure import Figure
-from pydrake.common.eigen_geometry import Quaternion
 from pydrake.geometry import Meshcat
-from pydrake.math import RigidTransform
 from pydrake.systems.framework import Context, DiagramBuilder
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
@@ -44,6 +42,7 @@ from ..perception import (ArmServoParams, ArmVisualServo, BaseServoParams, BaseV
                           FramePosition, PoseEstimatorParams, SimulatedPoseEstimator,
                           VirtualVisualServoPose, VvsParams)
 from ..planner import WAIT, FetchParams, FetchSequencer, load_library
+from ..pose import pose_from_vector
 from ..scenario import Scenario
 from ..station import add_station
 from ..validation import ScenarioError, check_number
@@ -156,10 +155,6 @@ def _instance(plant, name: str, key: str, where: str):
     return plant.GetModelInstanceByName(name)
 
 
-def _pose(x) -> RigidTransform:
-    return RigidTransform(Quaternion(x[:4] / np.linalg.norm(x[:4])), x[4:7])
-
-
 def true_goals(built: BuiltDiagram, x_bottle: np.ndarray):
     """(base goal m*, grasp pose X_WT*) from the bottle's true pose (the perception-free
     version of what the sequencer computes)."""
@@ -187,7 +182,7 @@ def _metrics(built: BuiltDiagram):
             t = times["base_done"]
             sample = log.at(t)
             goal, _ = true_goals(built, sample["bottle"])
-            R = _pose(sample["base"]).rotation().matrix()
+            R = pose_from_vector(sample["base"]).rotation().matrix()
             heading = math.atan2(R[1, 0], R[0, 0])
             out["base_final_error_m"] = float(np.linalg.norm(sample["base"][4:6] - goal[:2]))
             out["base_final_error_rad"] = float(abs((heading - goal[2] + math.pi)
@@ -197,7 +192,7 @@ def _metrics(built: BuiltDiagram):
             t = times["arm_done"]
             sample = log.at(t)
             _, X_WT_goal = true_goals(built, sample["bottle"])
-            X_WT = _pose(sample["tcp"])
+            X_WT = pose_from_vector(sample["tcp"])
             out["arm_final_error_m"] = float(np.linalg.norm(X_WT.translation()
                                                             - X_WT_goal.translation()))
             out["arm_final_error_rad"] = float(X_WT.rotation().inverse().multiply(
