@@ -57,15 +57,16 @@ def test_bad_scenario_exits_2_with_one_line(tmp_path):
      "drivers.arm.model_instance: no model instance named 'arm9'"),
     ("simulation: {duration: 1}\n", "diagram: required"),
     ("drivers: {arm: {model_instance: arm7, hold: {}}}\n",
-     "drivers: the drinking diagram needs arm: {kernel} and hand: {cascade}"),
+     "drivers: the assisted_task diagram needs arm: {kernel} and hand: {cascade}"),
 ])
 def test_bad_driver_or_instance_exits_2_with_one_line(tmp_path, body, fragment):
     bad = tmp_path / "bad.scenario.yaml"
     # The held scene takes any drivers; the drinking task needs the kernel and the cascade.
-    name = "drinking" if "drinking" in fragment else "scene"
-    head = "" if fragment.startswith("diagram") else f"diagram: {name}\n"
+    diagram, scene = ("assisted_task", "drinking") if "assisted_task" in fragment else \
+        ("scene", "scene")
+    head = "" if fragment.startswith("diagram") else f"diagram: {diagram}\n"
     bad.write_text(head + "directives:\n- add_directives:\n"
-                   f"    file: package://assistive_drake/{name}.dmd.yaml\n" + body)
+                   f"    file: package://assistive_drake/{scene}.dmd.yaml\n" + body)
     proc = subprocess.run(CLI + ["run", str(bad), "--no-html", "--duration", "0.01"],
                           capture_output=True, text=True)
     assert proc.returncode == 2, proc.stderr

@@ -8,6 +8,8 @@ See :mod:`assistive_drake.allocator`.
 
 from __future__ import annotations
 
+from ..allocator import active_allocator, mimalloc_library, preload_line
+
 __all__ = ["register"]
 
 
@@ -24,7 +26,6 @@ def register(subparsers) -> None:
 
 
 def _run(args) -> int:
-    from ..allocator import active_allocator, mimalloc_library, preload_line
     if args.preload:
         print(preload_line())
         return 0

@@ -23,6 +23,13 @@ import sys
 import time
 from pathlib import Path
 
+from matplotlib.figure import Figure
+
+from ..build import build_diagram
+from ..resources import _REPO_DIR
+from ..scenario_files import available_scenarios, load_scenario
+from ..simulate import simulate
+
 __all__ = ["BENCHMARKS", "RATIOS", "register", "run_bench"]
 
 #: name → (script, its arguments, the same quicker); each prints JSON lines.
@@ -71,7 +78,6 @@ def register(subparsers) -> None:
 
 
 def benchmarks_dir() -> Path:
-    from ..resources import _REPO_DIR
     return _REPO_DIR / "benchmarks"
 
 
@@ -128,9 +134,6 @@ def run_bench(names, *, quick=False, duration=None, echo=False) -> list[dict]:
 def _scenario_rates(duration: float):
     """Every shipped scenario for ``duration`` simulated seconds (no replay): its
     simulated-time / wall-time ratio, build excluded."""
-    from ..build import build_diagram
-    from ..scenario_files import available_scenarios, load_scenario
-    from ..simulate import simulate
     for name in available_scenarios():
         scenario = load_scenario(name)
         built = build_diagram(scenario)
@@ -143,7 +146,6 @@ def _scenario_rates(duration: float):
 
 
 def _plot(figures: list[dict], path: Path) -> None:
-    from matplotlib.figure import Figure
     values = {f["figure"]: f["value"] for f in figures if "value" in f}
     bars = [(label, values[key]) for key, label in RATIOS.items() if key in values]
     bars += [(f["figure"].removesuffix("_sim_over_wall") + ": sim / wall", f["value"])
