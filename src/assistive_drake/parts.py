@@ -15,6 +15,7 @@ Each ``add_*`` returns a dataclass of its systems and ports.
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
@@ -22,10 +23,16 @@ from matplotlib.figure import Figure
 from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder, EventStatus, OutputPort
-from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
+from pydrake.systems.primitives import LogVectorOutput, MatrixGain, VectorLogSink
 
+from .hmi import (FuzzyCommandInterpreter, KalmanVelocityDecoder, ParticipantIntent,
+                  ScriptedHmiSource, SimulatedParticipant, SwitchHmiSource, TriggerClassifier,
+                  UdpHmiSource, load_decoder)
+from .perception import StereoFaceTracker
+from .safety import HmiLinkFaults
 from .scenario import Scenario
 from .station import Station
+from .validation import ScenarioError
 
 __all__ = ["BuiltDiagram", "FaceTrackerPart", "HmiPart", "LogTrace", "Logs", "add_face_tracker",
            "add_hmi", "add_logs", "add_meshcat", "finish"]
@@ -193,7 +200,6 @@ def add_hmi_link_faults(builder: DiagramBuilder, hmi: HmiPart, faults: list, per
     ``period``); ``hmi`` itself when there are none."""
     if not any(f.kind == "hmi_loss" for f in faults):
         return hmi
-    from .safety import HmiLinkFaults
     link = builder.AddNamedSystem("hmi_link", HmiLinkFaults(faults, hmi.dims, period, seed))
     builder.Connect(hmi.velocity, link.get_input_port_velocity())
     builder.Connect(hmi.trigger, link.get_input_port_trigger())
@@ -214,14 +220,6 @@ def add_hmi(builder: DiagramBuilder, config, *, where: str = "",
     simulated BCI), ``participant_intent``, ``ideal_velocity`` (the ideal HMI: the intention
     itself; its trigger is the intended one, a level), or ``hmi`` (every other kind).
     """
-    from pathlib import Path
-
-    from pydrake.systems.primitives import MatrixGain
-
-    from .hmi import (FuzzyCommandInterpreter, KalmanVelocityDecoder, ParticipantIntent,
-                      ScriptedHmiSource, SimulatedParticipant, SwitchHmiSource,
-                      TriggerClassifier, UdpHmiSource, load_decoder)
-    from .validation import ScenarioError
     kind = config.kind(where)
     if kind == "participant":
         c = config.participant
@@ -321,8 +319,6 @@ def add_face_tracker(builder: DiagramBuilder, station: Station, config) -> FaceT
     the station's cameras ``config.cameras`` (its ``drivers.cameras``, fixed in the world);
     the offsets from the tracked point to the forehead and mouth come from the user's frames
     in the default context."""
-    from .perception import StereoFaceTracker
-    from .validation import ScenarioError
     scenario, plant = station.scenario, station.plant
     where = scenario.source or scenario.name
     config.check(where, "perception")

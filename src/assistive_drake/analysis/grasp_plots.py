@@ -5,6 +5,8 @@ import dataclasses
 import numpy as np
 from matplotlib.figure import Figure
 
+from ..hand.grasp_truth import bottle_in_hand
+
 __all__ = ["SITUATION_COLORS", "SITUATION_ORDER", "plot_grasp_log", "plot_grasp_run",
            "plot_offset_sweep"]
 
@@ -131,7 +133,6 @@ def plot_offset_sweep(offsets_mm, check, truth, lift_slip_mm=None, axis_mm=None,
 def plot_grasp_log(station, log, scenario) -> Figure:
     """:func:`plot_grasp_run` of a grasp diagram's logs (a LogTrace with ``state``,
     ``grasp_state``, ``force_angle``, ``force_error``)."""
-    from ..hand.grasp_truth import bottle_in_hand
     plant = station.plant
     scratch = plant.CreateDefaultContext()
     q0 = plant.GetJointByName(f"{_FINGERS[0]}_abduction", station.hand).position_start()

@@ -8,6 +8,8 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from .figures import save_figure
+
 __all__ = ["PAPER", "failure_reason", "markdown_table", "paper_markdown", "plot_summary",
            "summarize", "wilson_interval", "write_summary"]
 
@@ -123,7 +125,6 @@ def plot_summary(rows: list[dict], title: str = "") -> Figure:
 
 def write_summary(out: Path, lines: list[dict], title: str = "") -> list[Path]:
     """Writes ``summary.csv``, ``summary.md`` and ``summary.png`` into ``out``."""
-    from .figures import save_figure
     out = Path(out)
     rows = summarize(lines)
     keys = list(dict.fromkeys(k for r in rows for k in r))
