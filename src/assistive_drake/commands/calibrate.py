@@ -12,15 +12,12 @@ can load both with :func:`assistive_drake.hmi.load_decoder`.
 
 from __future__ import annotations
 
-import dataclasses
 import os
 import sys
 from pathlib import Path
 
-import numpy as np
-
-from ..experiments.calibration import calibrate, evaluate
-from ..hmi import CalibrationParams, SimulatedParticipantParams, save_decoder
+from ..experiments.calibration import calibrate_and_save
+from ..hmi import CalibrationParams, SimulatedParticipantParams
 from ..typed_yaml import replace_nested
 from ..validation import number_argument
 
@@ -91,40 +88,9 @@ def _run(args) -> int:
                                  {k: v for k, v in chosen.items() if v is not None})
     try:
         out = decoder_path(args.out, args.dims)
-    except ValueError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
-    try:
-        result = calibrate(params, participant, seed=args.seed)
-        metadata = {"participant": participant, "calibration": params, "seed": args.seed,
-                    "history": result.history,
-                    "open_loop_s": float(result.open_loop.t[-1])}
-        print(f"open loop: {result.open_loop.t[-1]:.0f} s, {result.open_loop.bins} bins "
-              f"({len(result.open_loop['spike_counts'][0])} channels)")
-        for h in result.history:
-            print(f"closed loop run {h['run'] + 1}: alpha {h['alpha'][0]:.2f} -> "
-                  f"{h['alpha'][1]:.2f}, acquired {h['acquired']}/{h['trials']}, "
-                  f"correlation {_fmt(h['correlation'])}")
-        if not args.no_evaluate:
-            held_out = evaluate(result.decoder, result.trigger, participant, dims=args.dims,
-                                layout=params.layout,
-                                open_loop=dataclasses.replace(params.open_loop))
-            score = held_out["trigger"]
-            metadata["held_out"] = {"correlation": held_out["correlation"], "trigger": score}
-            print(f"held out ({held_out['minutes']:.1f} min): correlation per axis "
-                  f"{_fmt(held_out['correlation'])}; trigger sensitivity "
-                  f"{score['detected']}/{score['events']}, "
-                  f"{score['false_per_min']:.2f} false/min")
-        path = save_decoder(out, result.decoder, result.trigger, metadata)
+        calibrate_and_save(params, participant, out, seed=args.seed,
+                           held_out=not args.no_evaluate)
     except ValueError as e:
         print(f"error: {str(e).splitlines()[0]}", file=sys.stderr)
         return 2
-    print(f"calibrated in {result.wall_time_s:.1f} s; wrote {path} "
-          f"(dims {result.decoder.dims}, {result.decoder.n_units} units, "
-          f"bin {1e3 * result.decoder.bin_s:.0f} ms, A diag "
-          f"{_fmt(np.diag(result.decoder.A), 4)})")
     return 0
-
-
-def _fmt(values, digits: int = 3) -> str:
-    return "[" + ", ".join(f"{v:.{digits}f}" for v in values) + "]"

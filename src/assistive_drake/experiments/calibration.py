@@ -15,6 +15,7 @@ signal, one row per bin. :func:`calibrate` is the whole procedure:
 
 :func:`evaluate` runs a held-out open-loop session through a fitted decoder and trigger and
 scores them against the participant's (simulated, so known) intention;
+:func:`calibrate_and_save` is ``assistive-drake calibrate``: both, then the decoder file;
 :func:`decoding_vs_units` sweeps the number of well-tuned units. The fits and the data they
 work on are :mod:`assistive_drake.hmi.calibration`.
 """
@@ -24,7 +25,10 @@ from __future__ import annotations
 import dataclasses
 import logging
 import time
+from collections.abc import Callable
+from pathlib import Path
 
+import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
@@ -34,13 +38,14 @@ from ..hmi.calibration import (CalibrationParams, CalibrationResult, SessionLog,
                                fit_decoder_and_trigger, refit_labels, session_number)
 from ..hmi.center_out_closed_loop import ClosedLoopCenterOut
 from ..hmi.center_out_open_loop import CenterOutLayout, OpenLoopCenterOut, OpenLoopParams
+from ..hmi.decoder_file import save_decoder
 from ..hmi.error_attenuation import ErrorAttenuation
 from ..hmi.kalman_model import KalmanDecoderParams, decode_counts
 from ..hmi.kalman_velocity_decoder import KalmanVelocityDecoder
 from ..hmi.simulated_participant import SimulatedParticipant, SimulatedParticipantParams
 from ..hmi.trigger_classifier import TriggerClassifier, TriggerModel, score_triggers
 
-__all__ = ["calibrate", "decoding_vs_units", "evaluate", "run_session"]
+__all__ = ["calibrate", "calibrate_and_save", "decoding_vs_units", "evaluate", "run_session"]
 
 _log = logging.getLogger(__name__)
 
@@ -222,3 +227,42 @@ def decoding_vs_units(dims: int, units, *, participant_seeds=(0, 1, 2),
             corr = axis_correlations(decoded[:-1], test["velocity_intended"][1:])
             out.append({"units": int(n), "seed": int(seed), "correlation": corr.tolist()})
     return out
+
+
+def calibrate_and_save(params: CalibrationParams, participant: SimulatedParticipantParams,
+                       path: str | Path, *, seed: int = 0, held_out: bool = True,
+                       echo: Callable[[str], None] = print) -> Path:
+    """:func:`calibrate`, then (``held_out``) :func:`evaluate` on a held-out session, then the
+    decoder file at ``path`` (:func:`~assistive_drake.hmi.save_decoder`), its metadata the
+    participant, the parameters, the seed and the scores, so a scenario can load both.
+
+    ``echo`` gets the report line by line as each phase ends (the held-out session takes a
+    while, so the calibration's lines come before it). Returns the file written.
+    """
+    result = calibrate(params, participant, seed=seed)
+    metadata = {"participant": participant, "calibration": params, "seed": seed,
+                "history": result.history, "open_loop_s": float(result.open_loop.t[-1])}
+    echo(f"open loop: {result.open_loop.t[-1]:.0f} s, {result.open_loop.bins} bins "
+         f"({len(result.open_loop['spike_counts'][0])} channels)")
+    for h in result.history:
+        echo(f"closed loop run {h['run'] + 1}: alpha {h['alpha'][0]:.2f} -> "
+             f"{h['alpha'][1]:.2f}, acquired {h['acquired']}/{h['trials']}, "
+             f"correlation {_fmt(h['correlation'])}")
+    if held_out:
+        scores = evaluate(result.decoder, result.trigger, participant, dims=params.dims,
+                          layout=params.layout, open_loop=dataclasses.replace(params.open_loop))
+        score = scores["trigger"]
+        metadata["held_out"] = {"correlation": scores["correlation"], "trigger": score}
+        echo(f"held out ({scores['minutes']:.1f} min): correlation per axis "
+             f"{_fmt(scores['correlation'])}; trigger sensitivity "
+             f"{score['detected']}/{score['events']}, {score['false_per_min']:.2f} false/min")
+    written = save_decoder(path, result.decoder, result.trigger, metadata)
+    echo(f"calibrated in {result.wall_time_s:.1f} s; wrote {written} "
+         f"(dims {result.decoder.dims}, {result.decoder.n_units} units, "
+         f"bin {1e3 * result.decoder.bin_s:.0f} ms, "
+         f"A diag {_fmt(np.diag(result.decoder.A), 4)})")
+    return written
+
+
+def _fmt(values, digits: int = 3) -> str:
+    return "[" + ", ".join(f"{v:.{digits}f}" for v in values) + "]"
