@@ -15,7 +15,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
-from .validation import ScenarioError, check_number
+from .validation import ScenarioError, check_number, check_numbers
 
 __all__ = ["HeadScript", "HeadWaypoint", "add_head_script", "head_trajectory",
            "scripted_sudden_onset"]
@@ -48,10 +48,7 @@ class HeadScript:
                 raise ScenarioError(f"{where}: {item}.t: expected increasing times, "
                                     f"got {w.t} after {previous}")
             previous = w.t
-            if len(w.q) != 3:
-                raise ScenarioError(f"{where}: {item}.q: expected 3 numbers, got {len(w.q)}")
-            for k, x in enumerate(w.q):
-                check_number(where, f"{item}.q[{k}]", x, low=-0.25, high=0.25)
+            check_numbers(where, f"{item}.q", w.q, 3, low=-0.25, high=0.25)
 
 
 def head_trajectory(waypoints: list[HeadWaypoint], n_joints: int) -> PiecewisePolynomial:

@@ -17,7 +17,8 @@ import typing
 
 import numpy as np
 
-__all__ = ["ScenarioError", "check_schema", "check_number", "check_choice", "number_argument"]
+__all__ = ["ScenarioError", "check_choice", "check_number", "check_numbers", "check_schema",
+           "number_argument"]
 
 
 class ScenarioError(ValueError):
@@ -161,6 +162,19 @@ def check_number(where: str, key: str, value: float, *, low: float | None = None
         raise ScenarioError(f"{where}: {key}: expected "
                             f"{_expected('a finite number', low, high, low_open)}, "
                             f"got {value!r}")
+
+
+def check_numbers(where: str, key: str, values, size: int, *, what: str = "",
+                  low: float | None = None, high: float | None = None,
+                  low_open: bool = False) -> None:
+    """Raises :class:`ScenarioError` unless ``values`` is ``size`` numbers, each one passing
+    :func:`check_number` (``key[i]`` in the message); ``what`` names them in the length
+    message (e.g. ``" [x, y, θ]"``)."""
+    if len(values) != size:
+        raise ScenarioError(f"{where}: {key}: expected {size} numbers{what}, "
+                            f"got {len(values)}")
+    for i, x in enumerate(values):
+        check_number(where, f"{key}[{i}]", x, low=low, high=high, low_open=low_open)
 
 
 def number_argument(kind: type = float, *, low: float | None = None,

@@ -11,7 +11,7 @@ from pydrake.math import cos, sin
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from ..validation import ScenarioError, check_number
+from ..validation import check_number, check_numbers
 
 __all__ = ["DiffDriveBase", "DiffDriveBase_", "DiffDriveParams"]
 
@@ -41,11 +41,7 @@ class DiffDriveParams:
         for name in ("wheel_radius", "track_width", "max_speed", "max_angular_speed",
                      "max_acceleration", "max_angular_acceleration", "period"):
             check_number(where, f"{key}.{name}", getattr(self, name), low=0.0, low_open=True)
-        if len(self.initial_pose) != 3:
-            raise ScenarioError(f"{where}: {key}.initial_pose: expected 3 numbers "
-                                f"[x, y, θ], got {len(self.initial_pose)}")
-        for i, x in enumerate(self.initial_pose):
-            check_number(where, f"{key}.initial_pose[{i}]", x)
+        check_numbers(where, f"{key}.initial_pose", self.initial_pose, 3, what=" [x, y, θ]")
 
 
 def _value(x) -> float:

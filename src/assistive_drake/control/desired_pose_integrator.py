@@ -10,7 +10,7 @@ from pydrake.math import sqrt
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from ..validation import ScenarioError, check_number
+from ..validation import ScenarioError, check_number, check_numbers
 from .robot_model import _scalars, quaternion_error, quaternion_exp, quaternion_multiply
 
 __all__ = ["DesiredPoseIntegrator", "DesiredPoseIntegrator_", "DesiredPoseIntegratorParams",
@@ -58,11 +58,7 @@ class DesiredPoseIntegratorParams:
                          low_open=f.name in ("period", "max_offset", "max_angle_offset",
                                              "slow_ramp", "slow_speed"))
         if self.slow_center is not None:
-            if len(self.slow_center) != 3:
-                raise ScenarioError(f"{where}: {key}.slow_center: expected 3 numbers, got "
-                                    f"{len(self.slow_center)}")
-            for i, x in enumerate(self.slow_center):
-                check_number(where, f"{key}.slow_center[{i}]", x)
+            check_numbers(where, f"{key}.slow_center", self.slow_center, 3)
             if self.slow_speed > self.speed_limit:
                 raise ScenarioError(f"{where}: {key}.slow_speed: expected at most speed_limit "
                                     f"({self.speed_limit}), got {self.slow_speed}")

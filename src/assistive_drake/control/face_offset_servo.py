@@ -12,7 +12,7 @@ from pydrake.math import sqrt
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from ..validation import ScenarioError, check_number
+from ..validation import check_number, check_numbers
 
 __all__ = ["FaceOffsetServo", "FaceOffsetServo_", "FaceOffsetServoParams"]
 
@@ -34,11 +34,7 @@ class FaceOffsetServoParams:
     def check(self, where: str, key: str) -> None:
         for name in ("offset", "backoff_offset"):
             value = getattr(self, name)
-            if len(value) != 3:
-                raise ScenarioError(f"{where}: {key}.{name}: expected 3 numbers, "
-                                    f"got {len(value)}")
-            for i, x in enumerate(value):
-                check_number(where, f"{key}.{name}[{i}]", x, low=-1.0, high=1.0)
+            check_numbers(where, f"{key}.{name}", value, 3, low=-1.0, high=1.0)
         check_number(where, f"{key}.gain", self.gain, low=0.0, low_open=True, high=100.0)
         check_number(where, f"{key}.max_speed", self.max_speed, low=0.0, low_open=True,
                      high=2.0)

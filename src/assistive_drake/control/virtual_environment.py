@@ -11,7 +11,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from ..validation import ScenarioError, check_number
+from ..validation import ScenarioError, check_number, check_numbers
 from .robot_model import RobotModel, scalar_values
 
 __all__ = ["VirtualEnvironment", "VirtualEnvironment_", "VirtualEnvironmentParams", "Wall",
@@ -39,11 +39,7 @@ class VirtualEnvironmentParams:
     def check(self, where: str, key: str) -> None:
         for name in ("box_min", "box_max") + (("head_center",) if self.head_center else ()):
             value = getattr(self, name)
-            if len(value) != 3:
-                raise ScenarioError(f"{where}: {key}.{name}: expected 3 numbers, "
-                                    f"got {len(value)}")
-            for i, x in enumerate(value):
-                check_number(where, f"{key}.{name}[{i}]", x)
+            check_numbers(where, f"{key}.{name}", value, 3)
         for i in range(3):
             if not self.box_min[i] < self.box_max[i]:
                 raise ScenarioError(f"{where}: {key}: expected box_min < box_max on every "

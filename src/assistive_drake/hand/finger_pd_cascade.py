@@ -10,7 +10,7 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from ..validation import ScenarioError, check_number
+from ..validation import check_number, check_numbers
 
 __all__ = ["FingerPdCascade", "FingerPdCascadeParams", "FingerPdCascade_"]
 
@@ -50,11 +50,8 @@ class FingerPdCascadeParams:
     def check(self, where: str, key: str) -> None:
         for name in ("kp", "kd"):
             values = getattr(self, name)
-            if len(values) != 3:
-                raise ScenarioError(f"{where}: {key}.{name}: expected 3 numbers (abduction, "
-                                    f"proximal, distal), got {len(values)}")
-            for i, v in enumerate(values):
-                check_number(where, f"{key}.{name}[{i}]", v, low=0.0)
+            check_numbers(where, f"{key}.{name}", values, 3,
+                          what=" (abduction, proximal, distal)", low=0.0)
         check_number(where, f"{key}.thumb_gain_scale", self.thumb_gain_scale, low=0.0,
                      low_open=True)
         check_number(where, f"{key}.k_t", self.k_t, low=0.0)

@@ -11,7 +11,7 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import BasicVector_, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from ..validation import ScenarioError, check_number
+from ..validation import check_number, check_numbers
 
 __all__ = ["SlipAdaptiveGraspController", "SlipAdaptiveGraspController_",
            "SlipAdaptiveGraspParams", "slip_law", "slip_lyapunov"]
@@ -71,11 +71,7 @@ class SlipAdaptiveGraspParams:
             check_number(where, f"{key}.{name}", getattr(self, name), low=0.0)
         for name in ("gamma1", "gamma2", "gamma3", "gamma4", "friction_min", "stiffness_min"):
             check_number(where, f"{key}.{name}", getattr(self, name), low=0.0, low_open=True)
-        if len(self.initial_theta) != 2:
-            raise ScenarioError(f"{where}: {key}.initial_theta: expected 2 numbers "
-                                f"([W/m, mu/m]), got {len(self.initial_theta)}")
-        for i, value in enumerate(self.initial_theta):
-            check_number(where, f"{key}.initial_theta[{i}]", value)
+        check_numbers(where, f"{key}.initial_theta", self.initial_theta, 2, what=" ([W/m, mu/m])")
         check_number(where, f"{key}.time_step", self.time_step, low=0.0, high=0.1)
         check_number(where, f"{key}.initial_friction", self.initial_friction,
                      low=self.friction_min)

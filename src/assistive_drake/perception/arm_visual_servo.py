@@ -12,7 +12,7 @@ from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from ..control.robot_model import quaternion_multiply, rotation_vector
-from ..validation import ScenarioError, check_number
+from ..validation import check_number, check_numbers
 
 __all__ = ["ArmServoParams", "ArmVisualServo", "ArmVisualServo_", "hand_error",
            "rotate"]
@@ -36,11 +36,7 @@ class ArmServoParams:
 
     def check(self, where: str, key: str) -> None:
         check_number(where, f"{key}.gain", self.gain, low=0.0, low_open=True, high=100.0)
-        if len(self.weights) != 6:
-            raise ScenarioError(f"{where}: {key}.weights: expected 6 numbers, "
-                                f"got {len(self.weights)}")
-        for i, w in enumerate(self.weights):
-            check_number(where, f"{key}.weights[{i}]", w, low=0.0)
+        check_numbers(where, f"{key}.weights", self.weights, 6, low=0.0)
         for name in ("position_threshold", "orientation_threshold", "max_speed",
                      "max_angular_speed"):
             check_number(where, f"{key}.{name}", getattr(self, name), low=0.0, low_open=True)

@@ -12,7 +12,7 @@ from pydrake.math import atan2, cos, sin
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from ..validation import ScenarioError, check_number
+from ..validation import check_number, check_numbers
 
 __all__ = ["BaseServoParams", "BaseVisualServo", "BaseVisualServo_", "base_error",
            "theta_u_interaction"]
@@ -32,11 +32,7 @@ class BaseServoParams:
 
     def check(self, where: str, key: str) -> None:
         check_number(where, f"{key}.gain", self.gain, low=0.0, low_open=True, high=100.0)
-        if len(self.weights) != 6:
-            raise ScenarioError(f"{where}: {key}.weights: expected 6 numbers, "
-                                f"got {len(self.weights)}")
-        for i, w in enumerate(self.weights):
-            check_number(where, f"{key}.weights[{i}]", w, low=0.0)
+        check_numbers(where, f"{key}.weights", self.weights, 6, low=0.0)
         check_number(where, f"{key}.position_threshold", self.position_threshold, low=0.0,
                      low_open=True)
         check_number(where, f"{key}.orientation_threshold", self.orientation_threshold,

@@ -20,7 +20,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.sensors import CameraInfo, RgbdSensor
 
-from ..validation import ScenarioError, check_number
+from ..validation import ScenarioError, check_number, check_numbers
 
 __all__ = ["CameraParams", "PinholeCamera", "StereoRigParams", "add_rgb_camera",
            "ensure_vtk_renderer", "look_at_rotation", "rgbd_sensor", "RENDERER_NAME",
@@ -143,11 +143,7 @@ class CameraParams:
                                 f"'<model instance>::<frame>'")
         for name in ("position", "look_at"):
             value = getattr(self, name)
-            if len(value) != 3:
-                raise ScenarioError(f"{where}: {key}.{name}: expected 3 numbers, "
-                                    f"got {len(value)}")
-            for i, x in enumerate(value):
-                check_number(where, f"{key}.{name}[{i}]", x)
+            check_numbers(where, f"{key}.{name}", value, 3)
         axis = np.subtract(self.look_at, self.position)
         if not np.linalg.norm(axis) > 1e-6:
             raise ScenarioError(f"{where}: {key}.look_at: expected a point away from the "

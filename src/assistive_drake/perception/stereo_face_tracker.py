@@ -10,7 +10,7 @@ from pydrake.common.value import Value
 from pydrake.systems.framework import BasicVector, LeafSystem
 from pydrake.systems.sensors import ImageRgba8U
 
-from ..validation import ScenarioError, check_choice, check_number
+from ..validation import ScenarioError, check_choice, check_number, check_numbers
 from .camera import PinholeCamera
 from .haar_face_detector import HaarParams, detect_faces, frontal_face_cascade
 
@@ -68,11 +68,7 @@ class StereoFaceTrackerParams:
         check_number(where, f"{key}.forehead_depth", self.forehead_depth, low=0.0, high=0.5)
         check_number(where, f"{key}.velocity_window", self.velocity_window, low=2, high=60)
         check_number(where, f"{key}.sudden_speed", self.sudden_speed, low=0.0, low_open=True)
-        if len(self.toward_arm) != 3:
-            raise ScenarioError(f"{where}: {key}.toward_arm: expected 3 numbers, "
-                                f"got {len(self.toward_arm)}")
-        for i, x in enumerate(self.toward_arm):
-            check_number(where, f"{key}.toward_arm[{i}]", x)
+        check_numbers(where, f"{key}.toward_arm", self.toward_arm, 3)
         if not np.linalg.norm(self.toward_arm) > 0:
             raise ScenarioError(f"{where}: {key}.toward_arm: expected a non-zero direction")
         check_number(where, f"{key}.hold_time", self.hold_time, low=0.0)

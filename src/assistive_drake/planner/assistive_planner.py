@@ -13,7 +13,7 @@ from pydrake.math import RotationMatrix
 from pydrake.systems.framework import BasicVector, LeafSystem, NumericParameterIndex
 
 from ..hand.hand_driver import HandMode
-from ..validation import ScenarioError, check_number
+from ..validation import ScenarioError, check_number, check_numbers
 from .skill_machine import (FREE, FREE_MODES, MOVE, MOVE_WITH_OBJECT, SAFE_STOP, RecordLog,
                             SkillModes, StateLayout, Suggestion, Transition, fault_cause,
                             first_exit, hand_command)
@@ -57,11 +57,7 @@ class PlannerParams:
             raise ScenarioError(f"{where}: {key}.dims: expected 2 or 3, got {self.dims}")
         for name in ("place", "drink_offset"):
             value = getattr(self, name)
-            if len(value) != 3:
-                raise ScenarioError(f"{where}: {key}.{name}: expected 3 numbers, got "
-                                    f"{len(value)}")
-            for i, x in enumerate(value):
-                check_number(where, f"{key}.{name}[{i}]", x, low=-3.0, high=3.0)
+            check_numbers(where, f"{key}.{name}", value, 3, low=-3.0, high=3.0)
         for name in ("orientation_gain", "position_tolerance", "period"):
             check_number(where, f"{key}.{name}", getattr(self, name), low=0.0, low_open=True)
         check_number(where, f"{key}.payload_ramp_s", self.payload_ramp_s, low=0.0, high=5.0)

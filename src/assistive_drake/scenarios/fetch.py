@@ -45,7 +45,7 @@ from ..planner import WAIT, FetchParams, FetchSequencer, load_library
 from ..pose import pose_from_vector
 from ..scenario import Scenario
 from ..station import add_station
-from ..validation import ScenarioError, check_number
+from ..validation import ScenarioError, check_number, check_numbers
 
 __all__ = ["FetchHmi", "FetchPerception", "FetchPlanner", "FetchScenario", "GestureWaypoint",
            "SCHEMA", "UserScript", "build", "check"]
@@ -130,11 +130,7 @@ def check(scenario: FetchScenario, where: str) -> None:
     for i, w in enumerate(scenario.script.user_motion):
         key = f"script.user_motion[{i}]"
         check_number(where, f"{key}.t", w.t, low=0.0)
-        if len(w.q) != 2:
-            raise ScenarioError(f"{where}: {key}.q: expected 2 numbers (shoulder, elbow), "
-                                f"got {len(w.q)}")
-        for k, x in enumerate(w.q):
-            check_number(where, f"{key}.q[{k}]", x, low=-0.5, high=3.0)
+        check_numbers(where, f"{key}.q", w.q, 2, what=" (shoulder, elbow)", low=-0.5, high=3.0)
 
 
 def user_trajectory(waypoints: list[GestureWaypoint], n_joints: int) -> PiecewisePolynomial:

@@ -24,7 +24,7 @@ from ..parts import BuiltDiagram, add_hmi, add_logs, finish
 from ..perception.frame_position import FramePosition
 from ..scenario import Scenario
 from ..station import add_station
-from ..validation import ScenarioError, check_number
+from ..validation import ScenarioError, check_number, check_numbers
 
 __all__ = ["ReachScenario", "ReachSegment", "SCHEMA", "build"]
 
@@ -78,11 +78,7 @@ def check(scenario: ReachScenario, where: str) -> None:
         check_number(where, f"profile[{i}].duration", segment.duration, low=0.0, low_open=True)
         for key in ("velocity", "angular_velocity"):
             value = getattr(segment, key)
-            if len(value) != 3:
-                raise ScenarioError(f"{where}: profile[{i}].{key}: expected 3 numbers, "
-                                    f"got {len(value)}")
-            for k, x in enumerate(value):
-                check_number(where, f"profile[{i}].{key}[{k}]", x)
+            check_numbers(where, f"profile[{i}].{key}", value, 3)
     check_number(where, "log_period", scenario.log_period, low=0.0, low_open=True)
     scenario.head.check(where, "head", required=False)
     for i, x in enumerate(scenario.start_positions):

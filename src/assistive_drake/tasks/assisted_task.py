@@ -32,7 +32,7 @@ from ..perception.stereo_face_tracker import FaceTrackerConfig
 from ..planner import AssistivePlanner, PlannerParams, load_library
 from ..scenario import Scenario, ScenarioError
 from ..station import add_station
-from ..validation import check_number
+from ..validation import check_number, check_numbers
 from .task_metrics import attach_metrics
 
 __all__ = ["AssistedTaskScenario", "PlannerConfig", "SCHEMA", "SuccessCriteria", "TaskConfig",
@@ -150,14 +150,8 @@ def check(scenario: AssistedTaskScenario, where: str) -> None:
         if kind not in ("assisted", "manual"):
             raise ScenarioError(f"{where}: task.subgoals.{kind}: expected assisted or manual")
     check_number(where, "task.stop_after_done_s", t.stop_after_done_s, low=0.0)
-    if len(t.place_offset) != 3:
-        raise ScenarioError(f"{where}: task.place_offset: expected 3 numbers")
-    for key in ("workspace_min", "workspace_max"):
-        value = getattr(t, key)
-        if len(value) != 3:
-            raise ScenarioError(f"{where}: task.{key}: expected 3 numbers, got {len(value)}")
-        for i, x in enumerate(value):
-            check_number(where, f"task.{key}[{i}]", x)
+    for key in ("place_offset", "workspace_min", "workspace_max"):
+        check_numbers(where, f"task.{key}", getattr(t, key), 3)
     if not all(a < b for a, b in zip(t.workspace_min, t.workspace_max)):
         raise ScenarioError(f"{where}: task.workspace_min: expected below workspace_max in "
                             f"x, y and z, got {t.workspace_min} and {t.workspace_max}")
