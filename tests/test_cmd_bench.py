@@ -7,7 +7,7 @@ import json
 import pytest
 
 from assistive_drake.cli import main
-from assistive_drake.commands import bench
+from assistive_drake.experiments import bench
 from assistive_drake.scenario_files import available_scenarios
 
 
