@@ -3,8 +3,9 @@
 :func:`run_bench` runs the benchmarks of the source checkout's ``benchmarks/`` folder, each
 in its own process (one after the other: their timings are ratios measured within that
 process), and then every shipped scenario for a few simulated seconds (its simulated-time /
-wall-time ratio). Prints each figure as a JSON line as it comes (``echo``); :func:`write_bench` writes
-``DIR/bench.json`` (all of them) and ``DIR/bench.png`` (the ratios, one bar each).
+wall-time ratio), printing each figure as a JSON line as it comes (``echo``);
+:func:`write_bench` writes ``DIR/bench.json`` (all of them) and ``DIR/bench.png`` (the
+ratios, one bar each).
 
 The ratios to quote are the ``RATIOS`` below: the full diagram against its physics floor
 (reach, grasp, drinking), the ISAC face tracker's frame rate over OpenCV's Haar detector's,
