@@ -1,4 +1,5 @@
-"""Runs a built diagram: progress bar, Meshcat recording, HTML replay, metrics."""
+"""Runs a built diagram: progress bar, Meshcat recording, HTML replay, metrics, and the files
+a run writes (:func:`write_run`)."""
 
 from __future__ import annotations
 
@@ -15,9 +16,11 @@ from tqdm.auto import tqdm
 
 from .allocator import active_allocator
 from .analysis.fault_metrics import fault_metrics
+from .analysis.figures import save_figure
 from .build import BuiltDiagram
+from .render import write_svg
 
-__all__ = ["RunResult", "simulate", "write_html", "write_metrics"]
+__all__ = ["RunResult", "simulate", "write_html", "write_metrics", "write_run"]
 
 _log = logging.getLogger(__name__)
 
@@ -199,3 +202,21 @@ def write_metrics(metrics: dict, path: str | Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(metrics, indent=2, sort_keys=True) + "\n")
     return path
+
+
+def write_run(built: BuiltDiagram, result: RunResult, out: str | Path, *,
+              html: bool) -> list[Path]:
+    """What ``assistive-drake run`` writes in ``out``: metrics.json, the diagram's figure (if
+    it has one), replay.html (``html``: recorded), diagram.svg (if Graphviz is installed).
+    Returns the files written."""
+    out = Path(out)
+    written = [write_metrics(result.metrics, out / "metrics.json")]
+    if built.figure is not None:
+        written.append(save_figure(built.figure(result.simulator.get_context()),
+                                   out / f"{built.figure_name}.png"))
+    if html:
+        written.append(write_html(built, out / "replay.html"))
+    svg = write_svg(built.diagram.GetGraphvizString(max_depth=1), out / "diagram.svg")
+    if svg is not None:
+        written.append(svg)
+    return written

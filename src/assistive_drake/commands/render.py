@@ -3,13 +3,10 @@ scenario file (NAME.svg; a .dot file if Graphviz's ``dot`` is missing)."""
 
 from __future__ import annotations
 
-import shutil
-import subprocess
 import sys
 from pathlib import Path
 
-from ..build import build_diagram
-from ..scenario_files import load_scenario
+from ..render import DotError, render_scenario
 
 __all__ = ["register"]
 
@@ -27,25 +24,11 @@ def register(subparsers) -> None:
 
 
 def _run(args) -> int:
-    scenario = load_scenario(args.name)
-    built = build_diagram(scenario)
-    dot_text = built.diagram.GetGraphvizString(max_depth=args.max_depth)
-    target = args.out if args.out is not None else \
-        Path(scenario.source).parent / f"{scenario.name}.svg"
-    target.parent.mkdir(parents=True, exist_ok=True)
-    dot = shutil.which("dot")
-    if dot is None or target.suffix == ".dot":
-        dot_path = target.with_suffix(".dot")
-        dot_path.write_text(dot_text)
-        print(f"wrote {dot_path}")
-        if dot is None:
-            print("Graphviz `dot` is not installed, so no SVG was made: install it "
-                  "(Debian/Ubuntu: `apt-get install graphviz`) and run this again.")
-        return 0
-    svg = subprocess.run([dot, "-Tsvg"], input=dot_text, capture_output=True, text=True)
-    if svg.returncode != 0:
-        print(f"error: dot failed: {svg.stderr.strip().splitlines()[0:1]}", file=sys.stderr)
+    try:
+        lines = render_scenario(args.name, args.out, args.max_depth)
+    except DotError as e:
+        print(f"error: dot failed: {str(e).splitlines()[0:1]}", file=sys.stderr)
         return 1
-    target.write_text(svg.stdout)
-    print(f"wrote {target}")
+    for line in lines:
+        print(line)
     return 0

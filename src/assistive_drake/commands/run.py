@@ -9,17 +9,15 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import shutil
-import subprocess
 from pathlib import Path
 
-from pydrake.geometry import Meshcat, MeshcatParams
+from pydrake.geometry import Meshcat
 
-from ..analysis import save_figure
 from ..build import build_diagram
+from ..live import live_meshcat
 from ..scenario_files import diagram_module, load_scenario
-from ..simulate import simulate, write_html, write_metrics
-from ..validation import ScenarioError, number_argument
+from ..simulate import simulate, write_run
+from ..validation import number_argument
 
 __all__ = ["register"]
 
@@ -81,7 +79,7 @@ def _run(args) -> int:
         scenario = dataclasses.replace(scenario, recording=dataclasses.replace(
             scenario.recording, html=False))
     out = args.out if args.out is not None else Path("out") / scenario.name
-    meshcat = _live_meshcat(args.port) if args.live else (
+    meshcat = live_meshcat(args.port) if args.live else (
         Meshcat() if scenario.recording.html else None)
     built = build_diagram(scenario, meshcat)
     for note in built.notes:
@@ -90,15 +88,7 @@ def _run(args) -> int:
         print(f"live: open {meshcat.web_url()} (rate {args.rate:g}; Ctrl-C stops)", flush=True)
     result = simulate(built, args.duration, progress=not args.no_progress,
                       target_realtime_rate=args.rate if args.live else None, live=args.live)
-    written = [write_metrics(result.metrics, out / "metrics.json")]
-    if built.figure is not None:
-        written.append(save_figure(built.figure(result.simulator.get_context()),
-                                   out / f"{built.figure_name}.png"))
-    if scenario.recording.html:
-        written.append(write_html(built, out / "replay.html"))
-    svg = _write_svg(built.diagram.GetGraphvizString(max_depth=1), out / "diagram.svg")
-    if svg is not None:
-        written.append(svg)
+    written = write_run(built, result, out, html=scenario.recording.html)
     m = result.metrics
     if built.summary is not None:
         for line in built.summary(m):
@@ -109,33 +99,3 @@ def _run(args) -> int:
     for path in written:
         print(f"wrote {path}")
     return 0
-
-
-def _live_meshcat(port: int | None):
-    """Meshcat's server for ``--live``; a port in use (or out of range) is a one-line
-    :class:`ScenarioError`."""
-    params = MeshcatParams()
-    if port is not None:
-        if not 1 <= port <= 65535:
-            raise ScenarioError(f"--port: expected 1..65535, got {port}")
-        params.port = port
-    try:
-        return Meshcat(params)
-    except RuntimeError as e:
-        raise ScenarioError(f"--live: cannot start Meshcat on port {port}: "
-                            f"{str(e).splitlines()[0]}") from None
-
-
-def _write_svg(dot_text: str, target: Path) -> Path | None:
-    """The Graphviz SVG of ``dot_text`` at ``target`` (None, and a note, without ``dot``)."""
-    dot = shutil.which("dot")
-    if dot is None:
-        print("note: Graphviz `dot` is not installed: no diagram.svg (apt-get install graphviz)")
-        return None
-    svg = subprocess.run([dot, "-Tsvg"], input=dot_text, capture_output=True, text=True)
-    if svg.returncode != 0:
-        print(f"note: dot failed, no {target.name}: {svg.stderr.strip()[:200]}")
-        return None
-    target.parent.mkdir(parents=True, exist_ok=True)
-    target.write_text(svg.stdout)
-    return target
