@@ -22,6 +22,7 @@ and ``add_arguments(parser)`` / ``apply_arguments(scenario, args)`` (extra optio
 
 # No `from __future__ import annotations` here: yaml_load_typed reads the real field types.
 import dataclasses
+import importlib
 from pathlib import Path
 from types import ModuleType
 
@@ -29,17 +30,18 @@ from pydrake.common.yaml import yaml_load
 
 from .resources import diagrams_dir
 from .scenario import Scenario, check_scenario
-from .scenarios import face_tracking, fetch, grasp, reach, scene, slip
-from .tasks import assisted_task
 from .typed_yaml import load_typed
 from .validation import ScenarioError, check_schema
 
 __all__ = ["DIAGRAMS", "available_diagrams", "available_scenarios", "diagram_module",
            "load_scenario", "scenario_path"]
 
-#: The diagrams a scenario file may name, by name.
-DIAGRAMS: dict[str, ModuleType] = {m.__name__.rpartition(".")[2]: m for m in (
-    assisted_task, face_tracking, fetch, grasp, reach, scene, slip)}
+#: The diagrams a scenario file may name: name → the module that defines it.
+DIAGRAMS: dict[str, str] = {
+    "assisted_task": "assistive_drake.tasks.assisted_task",
+    **{name: f"assistive_drake.scenarios.{name}"
+       for name in ("face_tracking", "fetch", "grasp", "reach", "scene", "slip")},
+}
 
 
 def available_diagrams() -> list[str]:
@@ -53,7 +55,10 @@ def diagram_module(name: str, where: str = "") -> ModuleType:
         prefix = f"{where}: " if where else ""
         raise ScenarioError(f"{prefix}diagram: expected one of {', '.join(available_diagrams())}, "
                             f"got {name!r}")
-    return DIAGRAMS[name]
+    # Imported when a scenario names it, not with this module: the package's face imports
+    # this module, and importing a law, the station or the parts must not load every diagram
+    # (composing a diagram needs no diagram module: tests/test_composed_grasp.py).
+    return importlib.import_module(DIAGRAMS[name])
 
 
 _SUFFIX = ".scenario.yaml"

@@ -263,7 +263,6 @@ def test_without_numba_the_check_runs_the_numpy_laws():
     import sys
     code = ("from assistive_drake.hand import FrictionConeGraspCheck, HandKinematics\n"
             "from assistive_drake.hand import grasp_check_jit\n"
-            "from assistive_drake.station import make_parser\n"
             "assert not grasp_check_jit.AVAILABLE\n"
             "kin = HandKinematics('package://assistive_drake/hand5.sdf')\n"
             "assert not FrictionConeGraspCheck(kin)._jit\n")

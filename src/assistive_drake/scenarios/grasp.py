@@ -8,7 +8,7 @@ the kernel keeps its default contact thresholds. The script: the open hand start
 ``approach_distance`` behind the grasp pose and moves in along its (horizontal) approach axis;
 ``settle_time`` later the hand closes; ``check_delay`` later the grasp state is read
 (``metrics.grasp_state``) and the TCP rises ``lift_height``, then holds ``hold_time``. The start
-posture (IK, :mod:`~assistive_drake.hand.grasp_placement`) is the arm joints' default, set
+posture (IK, :mod:`~assistive_drake.grasp_placement`) is the arm joints' default, set
 before Finalize, so the kernel starts where the arm is; the check's ground truth
 (:mod:`~assistive_drake.hand.grasp_truth`) comes from the plant's contacts. Point contact with
 SAP by default (≈ 3× cheaper than hydroelastic); ``--contact hydroelastic`` validates. The
