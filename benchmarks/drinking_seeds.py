@@ -16,7 +16,7 @@ import statistics
 from common import emit
 
 from assistive_drake import build_diagram, load_scenario, simulate
-from assistive_drake.tasks.assisted_task import apply_arguments
+from assistive_drake.tasks import TaskOptions, apply_options
 
 KEYS = ("success", "task_complete", "task_time_s", "assistive_fraction", "triggers",
         "ignored_triggers", "grasp_attempts", "failed_grasps", "dropped", "knocked_over",
@@ -28,7 +28,7 @@ KEYS = ("success", "task_complete", "task_time_s", "assistive_fraction", "trigge
 def trial(scenario, seed: int, assistance: str, duration: float) -> dict:
     s = dataclasses.replace(scenario, simulation=dataclasses.replace(scenario.simulation,
                                                                      seed=seed))
-    s = apply_arguments(s, argparse.Namespace(assistance=assistance, hmi=None))
+    s = apply_options(s, TaskOptions(assistance=assistance == "on"))
     result = simulate(build_diagram(s), duration, progress=False, record=False)
     return {k: result.metrics.get(k) for k in KEYS}
 
