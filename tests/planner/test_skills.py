@@ -98,7 +98,8 @@ def test_repeated_names():
            library.check, "lib.yaml")
     library.skills[2] = replace(library.skills[2], name="")
     raises(r"skills\[2\] \(\?\)\.name", library.check, "lib.yaml")
-    for mode in ("MOVE", "MOVE_WITH_OBJECT"):  # a free mode's name would alias that mode
+    # A runner's own mode's name would alias that mode in every log and figure.
+    for mode in ("MOVE", "MOVE_WITH_OBJECT", "SAFE_STOP"):
         library.skills[2] = replace(library.skills[2], name=mode)
         raises(rf"skills\[2\] \({mode}\)\.name: expected a skill name other than",
                library.check, "lib.yaml")

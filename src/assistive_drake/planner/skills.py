@@ -19,7 +19,7 @@ from pydrake.common.yaml import yaml_load
 
 from ..typed_yaml import load_typed
 from ..validation import ScenarioError, check_choice, check_number, check_schema
-from .skill_machine import FREE, FREE_MODES, MOVE, MOVE_WITH_OBJECT
+from .skill_machine import FREE, FREE_MODES, MOVE, MOVE_WITH_OBJECT, SAFE_STOP
 
 __all__ = ["EXIT_KINDS", "SERVO_EXITS", "Skill", "SkillExit", "SkillLibrary", "SkillWhen",
            "library_path", "load_library"]
@@ -114,9 +114,13 @@ class Skill:
     """Checked in order every planner period; the first that holds is taken."""
 
     def check(self, where: str, key: str, names: set) -> None:
-        if not self.name or self.name in (FREE, *FREE_MODES):
+        # The planners' own modes: a skill named like one would read as it in every log and
+        # figure (the timeline draws SAFE_STOP as the stop after a fault, not as a skill).
+        # The fetch's waiting mode is refused by the fetch sequencer, which has it.
+        if not self.name or self.name in (FREE, *FREE_MODES, SAFE_STOP):
             raise ScenarioError(f"{where}: {key}.name: expected a skill name other than "
-                                f"{FREE!r}, MOVE and MOVE_WITH_OBJECT, got {self.name!r}")
+                                f"{FREE!r}, MOVE, MOVE_WITH_OBJECT and {SAFE_STOP}, "
+                                f"got {self.name!r}")
         if len(self.velocity) != 3 or len(self.tilt_axis) != 3:
             raise ScenarioError(f"{where}: {key}: velocity and tilt_axis need 3 numbers")
         for i, v in enumerate(self.velocity):
