@@ -5,6 +5,8 @@ from .cartesian_impedance_controller import (CartesianImpedanceController,
                                              CartesianImpedanceController_,
                                              CartesianImpedanceParams)
 from .collision_detector import CollisionDetector, CollisionDetector_, CollisionDetectorParams
+from .event_level_governor import (EventLevelGovernor, EventLevelGovernor_,
+                                   EventLevelParams)
 from .desired_pose_integrator import (DesiredPoseIntegrator, DesiredPoseIntegrator_,
                                       DesiredPoseIntegratorParams)
 from .face_offset_servo import FaceOffsetServo, FaceOffsetServo_, FaceOffsetServoParams
@@ -19,6 +21,7 @@ __all__ = [
     "CartesianImpedanceController", "CartesianImpedanceController_", "CartesianImpedanceParams",
     "CollisionDetector", "CollisionDetector_", "CollisionDetectorParams",
     "DesiredPoseIntegrator", "DesiredPoseIntegrator_", "DesiredPoseIntegratorParams",
+    "EventLevelGovernor", "EventLevelGovernor_", "EventLevelParams",
     "FaceOffsetServo", "FaceOffsetServo_", "FaceOffsetServoParams",
     "JointHoldController", "JointHoldController_",
     "MomentumObserver", "MomentumObserver_", "MomentumObserverParams",
