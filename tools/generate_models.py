@@ -52,6 +52,7 @@ TABLE_LEG = (0.30, 0.30, 0.30, 1.0)
 BOTTLE_PET = (0.65, 0.85, 0.95, 0.45)
 BOTTLE_CAP = (0.10, 0.40, 0.80, 1.0)
 GLASS = (0.85, 0.92, 0.95, 0.35)
+CUP = (0.80, 0.30, 0.20, 1.0)
 SKIN = (0.87, 0.67, 0.53, 1.0)
 HAIR = (0.06, 0.05, 0.04, 1.0)
 EYE = (0.10, 0.08, 0.07, 1.0)
@@ -673,7 +674,7 @@ def floor() -> ET.Element:
     return sdf
 
 
-# bottle and glass --------------------------------------------------------------------------
+# bottle, glass, cup ----------------------------------------------------------------------------
 
 def container(model_name: str, link_name: str, radius: float, height: float, mass: float,
               body_color, cap_height: float = 0.0) -> ET.Element:
@@ -702,6 +703,12 @@ def bottle() -> ET.Element:
 
 def glass() -> ET.Element:
     return container("glass", "glass_link", 0.035, 0.12, 0.2, GLASS)
+
+
+def cup() -> ET.Element:
+    """A tall narrow opaque cup (6.8 cm: the open hand takes 8 cm): the clutter scene's third object,
+    grasped at the bottle's height (its centre 0.07 m, the hand at 0.10 m: within its body)."""
+    return container("cup", "cup_link", 0.034, 0.14, 0.18, CUP)
 
 
 # seated_user: a person in a wheelchair, one rigid link -------------------------------------
@@ -1049,6 +1056,7 @@ MODELS: dict[str, Callable[[], ET.Element]] = {
     "floor.sdf": floor,
     "bottle.sdf": bottle,
     "glass.sdf": glass,
+    "cup.sdf": cup,
     "seated_user.sdf": seated_user,
     "mobile_base.sdf": mobile_base,
     "seated_user_articulated.sdf": seated_user_articulated,

@@ -77,18 +77,22 @@ def arm_posture_hook(model_instance: str, q):
     return hook
 
 
-def nominal_grasp_pose(station) -> RigidTransform:
+def nominal_grasp_pose(station, p_W=None) -> RigidTransform:
     """X_WT of the aligned grasp: TCP on the bottle's axis at its centre, hand x up, hand z
-    (approach) horizontal from the arm's base toward the bottle."""
+    (approach) horizontal from the arm's base toward the bottle. ``p_W``: at that point
+    instead (a row of objects' centre: the hand aimed at none of them)."""
     plant = station.plant
     context = plant.CreateDefaultContext()
     base = plant.GetFrameByName("base", station.arm).CalcPoseInWorld(context).translation()
-    center = plant.GetFrameByName("center", station.bottle).CalcPoseInWorld(context)
-    approach = (center.translation() - base) * [1.0, 1.0, 0.0]
+    if p_W is None:
+        p_W = plant.GetFrameByName("center", station.bottle).CalcPoseInWorld(
+            context).translation()
+    p_W = np.asarray(p_W, dtype=float)
+    approach = (p_W - base) * [1.0, 1.0, 0.0]
     approach /= np.linalg.norm(approach)
     up = np.array([0.0, 0.0, 1.0])
     R = RotationMatrix(np.column_stack([up, np.cross(approach, up), approach]))
-    return RigidTransform(R, center.translation())
+    return RigidTransform(R, p_W)
 
 
 def placement_poses(station, placement: GraspPlacement, approach_distance: float):
