@@ -67,8 +67,9 @@ def test_the_runners_layouts_cover_their_discrete_state():
     layout = planner.state_layout
     _covers(layout)
     x = context.get_discrete_state(0).get_value()
-    assert x.size == layout.size == 30
+    assert x.size == layout.size == 31  # the last: the candidate grasped (-1: none)
     assert x[layout.suggestion] == Suggestion.NONE
+    assert x[layout.grasped] == -1.0
     np.testing.assert_array_equal(x[layout.hand], [HandMode.OPEN, 0.0])
     assert planner.get_output_port_mode().Eval(context)[0] == x[layout.mode]
 

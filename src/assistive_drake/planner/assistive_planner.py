@@ -92,6 +92,7 @@ class AssistivePlanner(LeafSystem):
         - fault (optional)
         - reset (optional)
         - hmi_stale (optional)
+        - p_WObjects (optional)
         output_ports:
         - V_WT_commanded
         - hand_command
@@ -118,6 +119,10 @@ class AssistivePlanner(LeafSystem):
       ``radius`` (horizontally) of the object's grasp point ``p_WObject``, the drink pose
       (``p_WMouth`` + ``drink_offset``) or the place target. A trigger where no skill
       applies does nothing; it is recorded as a :class:`PlannerEvent` and logged.
+      With ``candidates`` (several objects on the table, ``p_WObjects`` their grasp points
+      in that order) ``near: object`` holds near any of them — the planner does not know
+      which one the user wants — and a skill that starts the hand's grasp grasps the nearest
+      (:meth:`grasped`; its transition's cause names it), whose mass becomes the payload.
     * In a skill the decoded velocity is not passed: ``V_WT_commanded`` is the skill's motion
       — its velocity (world, or the hand's axes at the skill's start) and, for an orientation
       goal, ω = min(k‖e‖, ω_max) e/‖e‖ with e the rotation vector of R_goal Rᵀ (R_goal the
@@ -147,14 +152,24 @@ class AssistivePlanner(LeafSystem):
     """
 
     def __init__(self, library: SkillLibrary, params: PlannerParams | None = None,
-                 object_mass: float = 0.0):
+                 object_mass: float | typing.Sequence[float] = 0.0,
+                 candidates: typing.Sequence[str] = ()):
         super().__init__()
         self._params = params = params if params is not None else PlannerParams()
         params.check()
         library.check("AssistivePlanner", "skills")
         # Servos (and their exits), held exits and final skills are the fetch sequencer's.
         library.refuse("AssistivePlanner", fields=("servo", "outcome", "exits.held_s"))
-        check_number("AssistivePlanner", "object_mass", object_mass, low=0.0, high=10.0)
+        self._candidates = list(candidates)
+        masses = np.atleast_1d(np.asarray(object_mass, dtype=float))
+        if self._candidates and masses.size == 1:
+            masses = np.full(len(self._candidates), masses[0])
+        if masses.size != max(len(self._candidates), 1):
+            raise ScenarioError(f"AssistivePlanner: object_mass: expected one mass per "
+                                f"candidate ({len(self._candidates)}), got {masses.size}")
+        for i, m in enumerate(masses):
+            check_number("AssistivePlanner", f"object_mass[{i}]", float(m), low=0.0,
+                         high=10.0)
         self._library = library
         self._skills: list[Skill] = list(library.skills)
         self._modes = SkillModes(FREE_MODES, library.names, (SAFE_STOP,))
@@ -165,6 +180,9 @@ class AssistivePlanner(LeafSystem):
                            ("p_WMouth", 3), ("sudden_motion", 1), ("fault", 1),
                            ("reset", 1), ("hmi_stale", 1)):
             self._inputs[name] = self.DeclareVectorInputPort(name=name, size=size)
+        if self._candidates:
+            self._inputs["p_WObjects"] = self.DeclareVectorInputPort(
+                name="p_WObjects", size=3 * len(self._candidates))
         # The skill's start (time, TCP pose), the orientation the object was grasped in, the
         # hand command and whether it closed, holding (since t_payload), the inputs' last
         # levels (for their rising edges), the counters, the suggestion, the skill's twist
@@ -172,15 +190,14 @@ class AssistivePlanner(LeafSystem):
         self._layout = L = StateLayout(
             "mode", "t_enter", ("p_start", 3), ("q_start", 4), ("q_upright", 4), ("hand", 2),
             "holding", "t_payload", "hand_closed", "trigger_last", "ignored", "rejected",
-            "suggestion", ("V", 6), "payload_fraction", "reset_last")
+            "suggestion", ("V", 6), "payload_fraction", "reset_last", "grasped")
         identity = [1.0, 0.0, 0.0, 0.0]
         self._state = self.DeclareDiscreteState(vector=L.vector(
             q_start=identity, q_upright=identity, hand=[float(HandMode.OPEN), 0.0],
-            t_payload=-1e9, suggestion=float(Suggestion.NONE)))
+            t_payload=-1e9, suggestion=float(Suggestion.NONE), grasped=-1.0))
         self._records = self.DeclareAbstractState(model_value=Value[object](RecordLog()))
         self._events = self.DeclareAbstractState(model_value=Value[object](RecordLog()))
-        self._mass = self.DeclareNumericParameter(
-            model_vector=BasicVector([float(object_mass)]))
+        self._mass = self.DeclareNumericParameter(model_vector=BasicVector(masses))
         xd = {self.xd_ticket()}
         self._outputs = {
             "V_WT_commanded": self.DeclareVectorOutputPort(
@@ -264,6 +281,19 @@ class AssistivePlanner(LeafSystem):
     def get_input_port_hmi_stale(self):
         return self._inputs["hmi_stale"]
 
+    def get_input_port_p_WObjects(self):
+        """The candidates' grasp points (3 per candidate; only with ``candidates``)."""
+        return self._inputs["p_WObjects"]
+
+    @property
+    def candidates(self) -> list[str]:
+        return list(self._candidates)
+
+    def grasped(self, context) -> str | None:
+        """The candidate the hand last closed on (None: none yet, or no candidates)."""
+        k = int(self._x(context)[self._layout.grasped])
+        return self._candidates[k] if 0 <= k < len(self._candidates) else None
+
     def get_output_port_V_WT_commanded(self):
         return self._outputs["V_WT_commanded"]
 
@@ -286,7 +316,8 @@ class AssistivePlanner(LeafSystem):
         return self._outputs["targets"]
 
     def object_mass_parameter(self, context) -> BasicVector:
-        """The object's mass (kg), a parameter of this system's context."""
+        """The object's mass (kg; one per candidate), a parameter of this system's
+        context."""
         return context.get_mutable_numeric_parameter(self._mass)
 
     def mode(self, context) -> str:
@@ -352,8 +383,10 @@ class AssistivePlanner(LeafSystem):
         output.SetAtIndex(0, 1.0 if i is not None and self._skills[i].release_block else 0.0)
 
     def _calc_payload(self, context, output):
-        mass = context.get_numeric_parameter(self._mass).GetAtIndex(0)
-        output.SetAtIndex(0, mass * self._x(context)[self._layout.payload_fraction])
+        x = self._x(context)
+        k = max(int(x[self._layout.grasped]), 0)
+        mass = context.get_numeric_parameter(self._mass).GetAtIndex(k)
+        output.SetAtIndex(0, mass * x[self._layout.payload_fraction])
 
     def _payload_fraction(self, x, t) -> float:
         """The held fraction of the object's mass at t: a ramp of ``payload_ramp_s``."""
@@ -400,13 +433,23 @@ class AssistivePlanner(LeafSystem):
                 continue
             if w.hand_closed is not None and (x[L.hand_closed] > 0.5) != w.hand_closed:
                 continue
-            if w.near:
+            if w.near == "object" and self._candidates:
+                d = self._candidate_distances(context, p)
+                if not np.any(d <= w.radius):
+                    continue
+            elif w.near:
                 targets = targets if targets is not None else self._targets(context)
                 goal = targets[w.near]
                 if not np.all(np.isfinite(goal)) or np.hypot(*(p[:2] - goal[:2])) > w.radius:
                     continue
             return i
         return Suggestion.NONE
+
+    def _candidate_distances(self, context, p) -> np.ndarray:
+        """The TCP's horizontal distance to each candidate (inf: unknown)."""
+        goals = self._inputs["p_WObjects"].Eval(context).reshape(-1, 3)
+        d = np.hypot(goals[:, 0] - p[0], goals[:, 1] - p[1])
+        return np.where(np.isfinite(d), d, np.inf)
 
     def _motion(self, skill: Skill, x, X_WT) -> tuple[np.ndarray, float]:
         """The skill's commanded twist [ω; v] and its orientation error (rad)."""
@@ -454,7 +497,7 @@ class AssistivePlanner(LeafSystem):
         e, cause = found
         return self._modes.target(e.next, self._free_mode(x)), cause
 
-    def _start(self, x, mode: int, t, X_WT) -> None:
+    def _start(self, x, mode: int, t, X_WT, context=None) -> str:
         """Enters ``mode`` in ``x``: a skill's hand command, payload and start; free control and
         the stop command no motion."""
         L = self._layout
@@ -465,8 +508,14 @@ class AssistivePlanner(LeafSystem):
         i = self._modes.skill(mode)
         if i is None:
             x[L.V] = 0.0
-            return
+            return ""
         skill = self._skills[i]
+        detail = ""
+        if skill.hand == "grasp" and self._candidates and context is not None:
+            d = self._candidate_distances(context, X_WT[4:7])
+            k = int(np.argmin(d))
+            x[L.grasped] = float(k) if np.isfinite(d[k]) else -1.0
+            detail = f" ({self._candidates[k]})" if np.isfinite(d[k]) else ""
         hand = hand_command(skill)
         if hand is not None:
             x[L.hand] = hand
@@ -479,6 +528,7 @@ class AssistivePlanner(LeafSystem):
                 x[L.holding] = holding
                 x[L.t_payload] = t
         x[L.V] = self._motion(skill, x, X_WT)[0]
+        return detail
 
     def _suggestion(self, context, x) -> int:
         """The ``suggestion`` output's value after the update (see the class docstring)."""
@@ -533,7 +583,7 @@ class AssistivePlanner(LeafSystem):
         x[L.reset_last] = 1.0 if reset else 0.0
         if change is not None:
             target, cause = change
-            self._start(x, target, t, X_WT)
+            cause += self._start(x, target, t, X_WT, context)
             name = self._modes.name(target)
             next_state.get_mutable_abstract_state(self._records).set_value(
                 self.transitions(context) + (Transition(t, source, name, cause),))
