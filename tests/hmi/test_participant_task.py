@@ -4,9 +4,11 @@ TCP's height; the cue waits ``wait_s``."""
 
 import numpy as np
 import pytest
+from pydrake.math import RotationMatrix
 from pydrake.systems.analysis import Simulator
 
 from assistive_drake.hmi import ParticipantTask, SubGoal
+from assistive_drake.hmi.participant_task import VIA_TOLERANCE_M
 from assistive_drake.scenario_files import load_scenario
 from assistive_drake.validation import ScenarioError
 
@@ -238,3 +240,45 @@ def test_here_and_unknown_targets_are_the_tcp():
     assert run.k_goal == 1
     np.testing.assert_allclose(run.goal(), TCP + [0.1, 0.0, 0.0])
     assert run.cue() == 1.0  # "here" with a cue (the default)
+
+
+def approach_pose(p):
+    """A hand whose approach (its z axis) is horizontal, along world +x."""
+    return np.r_[RotationMatrix.MakeYRotation(np.pi / 2).ToQuaternion().wxyz(),
+                 np.asarray(p, dtype=float)]
+
+
+def test_via_point_lines_the_hand_up_first():
+    """``via_m``: the goal is first the point via_m behind the object along the approach (no
+    cue), then, within VIA_TOLERANCE_M of it, the object (cued); backed off past the via
+    point, the participant lines up again."""
+    goals = [SubGoal("grasp", "object", via_m=0.10, until=["lift"]), SubGoal("rest", "here")]
+    run = Run(goals)
+    far = [0.30, 0.05, 0.95]
+    run.step(2, X_WT=approach_pose(far))
+    via = [OBJECT[0] - 0.10, OBJECT[1], 0.95]
+    np.testing.assert_allclose(run.task.get_output_port_p_WG().Eval(run.context), via,
+                               atol=1e-12)
+    assert run.task.get_output_port_trigger_cue().Eval(run.context)[0] == 0.0
+    # Just outside the tolerance: still the via point.
+    run.step(2, X_WT=approach_pose(np.add(via, [0.0, VIA_TOLERANCE_M * 1.2, 0.0])))
+    np.testing.assert_allclose(run.task.get_output_port_p_WG().Eval(run.context), via,
+                               atol=1e-12)
+    run.step(2, X_WT=approach_pose(np.add(via, [0.0, VIA_TOLERANCE_M * 0.8, 0.0])))
+    np.testing.assert_allclose(run.task.get_output_port_p_WG().Eval(run.context),
+                               [OBJECT[0], OBJECT[1], 0.95], atol=1e-12)
+    assert run.task.get_output_port_trigger_cue().Eval(run.context)[0] == 1.0
+    # On the way in (closer than via_m): the object stays the goal.
+    run.step(2, X_WT=approach_pose([OBJECT[0] - 0.05, OBJECT[1] + 0.01, 0.95]))
+    np.testing.assert_allclose(run.task.get_output_port_p_WG().Eval(run.context)[:2],
+                               OBJECT[:2], atol=1e-12)
+    # Backed off beyond the via point: line up again.
+    run.step(2, X_WT=approach_pose([OBJECT[0] - 0.13, OBJECT[1] + 0.03, 0.95]))
+    np.testing.assert_allclose(run.task.get_output_port_p_WG().Eval(run.context), via,
+                               atol=1e-12)
+    assert run.k_goal == 0
+
+
+def test_via_m_is_checked():
+    with pytest.raises(ScenarioError, match=r"subgoals\[0\]\.via_m"):
+        ParticipantTask([SubGoal("x", via_m=-0.1)], ASSISTED)
