@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import MatrixGain
+from pydrake.systems.primitives import MatrixGain, Multiplexer
 
 from ..bottle import BOTTLE_FILL_MASS_KG
 from ..grasp_placement import (arm_posture_hook, nominal_grasp_pose, probe_station,
@@ -33,6 +33,10 @@ from ..planner import AssistivePlanner, PlannerParams, load_library
 from ..scenario import Scenario, ScenarioError
 from ..station import add_station
 from ..validation import check_number, check_numbers
+from ..control import EventLevelParams
+from .assistance import (ASSISTANCE, SharedAutonomyConfig, add_event_levels, add_shared_autonomy,
+                         assistance_mode, library_of, sharing_of)
+from .clutter import ClutterConfig, clutter_directives
 from .task_metrics import attach_metrics
 
 __all__ = ["AssistedTaskScenario", "PlannerConfig", "SCHEMA", "SuccessCriteria", "TaskConfig",
@@ -42,17 +46,31 @@ __all__ = ["AssistedTaskScenario", "PlannerConfig", "SCHEMA", "SuccessCriteria",
 
 @dataclasses.dataclass(frozen=True)
 class PlannerConfig:
-    assistance: bool = True
-    """False: the trigger only toggles the hand (the ``manual`` library); no automatic lift,
-    release or drink."""
+    assistance: typing.Union[bool, str] = True
+    """Which assistance (:mod:`~.assistance`): ``manual`` (false, off: the trigger only
+    toggles the hand; no automatic lift, release or drink), ``skills`` (true, on: the DLR
+    skill machine), ``blend``, ``hindsight``, ``skills+blend``, ``skills+hindsight``."""
     skills: str = ""
     """A shipped skill library (``assisted``, ``manual``) or a ``.skills.yaml`` path;
     default: by ``assistance``."""
     params: PlannerParams = dataclasses.field(default_factory=PlannerParams)
     """``place`` is set from ``task``; ``dims`` from the HMI."""
+    sharing: SharedAutonomyConfig = dataclasses.field(default_factory=SharedAutonomyConfig)
+    """Goal inference and the blend and hindsight policies (with ``blend``/``hindsight``)."""
+    events: typing.Optional[EventLevelParams] = None
+    """UCF-MANUS event levels and object-proximity velocity reduction between the planner
+    and the kernel, in free control with the hand empty (None: none)."""
+
+    def mode(self, where: str = "") -> str:
+        """The canonical assistance (:func:`~.assistance.assistance_mode`)."""
+        return assistance_mode(self.assistance, where or "planner")
+
+    def skilled(self) -> bool:
+        """The trigger starts the DLR skills (else it only toggles the hand)."""
+        return library_of(self.mode()) == "assisted"
 
     def library_name(self) -> str:
-        return self.skills or ("assisted" if self.assistance else "manual")
+        return self.skills or library_of(self.mode())
 
 
 @dataclasses.dataclass(frozen=True)
@@ -105,6 +123,9 @@ class TaskConfig:
     """The box the object must stay in, world, m (default: above the scenes' 6 m × 6 m floor
     slab, whose top is z = 0): an object outside it — off the floor's edge, fallen through —
     ends the trial as a failure, with the reason in ``end_reason``. Nothing falls forever."""
+    clutter: ClutterConfig = dataclasses.field(default_factory=ClutterConfig)
+    """Candidate objects placed from the seed (``object`` is one of them, the one the
+    participant goes for); the hand starts aimed at the row's centre, at none of them."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -145,6 +166,10 @@ def check(scenario: AssistedTaskScenario, where: str) -> None:
     if any(getattr(scenario.hmi, k) is not None for k in scenario.hmi.KINDS):
         scenario.hmi.check(where)
     scenario.planner.params.check(where, "planner.params")
+    scenario.planner.mode(where)
+    scenario.planner.sharing.check(where, "planner.sharing")
+    if scenario.planner.events is not None:
+        scenario.planner.events.check(where, "planner.events")
     load_library(scenario.planner.library_name(), where)
     if scenario.participant:
         base = Path(scenario.source).parent if scenario.source else None
@@ -153,6 +178,10 @@ def check(scenario: AssistedTaskScenario, where: str) -> None:
         except ScenarioError as e:
             raise ScenarioError(f"{where}: participant: {e}") from None
     t = scenario.task
+    t.clutter.check(where, "task.clutter")
+    if t.clutter.objects and t.object not in t.clutter.names:
+        raise ScenarioError(f"{where}: task.object: {t.object!r} is not one of "
+                            f"task.clutter.objects ({', '.join(t.clutter.names)})")
     check_number(where, "task.start_distance", t.start_distance, low=0.0, high=0.4)
     check_number(where, "task.grasp_height", t.grasp_height, low=-0.1, high=0.1)
     t.success.check(where, "task.success")
@@ -171,16 +200,40 @@ def check(scenario: AssistedTaskScenario, where: str) -> None:
     scenario.perception.head.check(where, "perception.head", required=False)
 
 
+def with_clutter(scenario: AssistedTaskScenario) -> AssistedTaskScenario:
+    """The scenario with its ``task.clutter`` objects added to the directives where the
+    seed places them (unchanged without clutter)."""
+    clutter = scenario.task.clutter
+    if not clutter.objects:
+        return scenario
+    added = clutter_directives(clutter, scenario.simulation.seed)
+    return dataclasses.replace(scenario, directives=list(scenario.directives) + added)
+
+
+def _candidate_centers(probe, names) -> np.ndarray:
+    plant = probe.plant
+    context = plant.CreateDefaultContext()
+    return np.array([plant.GetFrameByName("center", plant.GetModelInstanceByName(n))
+                     .CalcPoseInWorld(context).translation() for n in names])
+
+
 def _start_posture(scenario: AssistedTaskScenario):
-    """(q_start, X_WT at the grasp, place target) from the scene's default poses."""
+    """(q_start, X_WT at the grasp, place target) from the scene's default poses. With
+    clutter the hand starts behind the row's centre, aimed at none of the objects."""
     where = scenario.source or scenario.name
     probe = probe_station(scenario, scenario.task.object, where, "task.object")
     X_center = nominal_grasp_pose(probe)
+    aim = X_center
+    if scenario.task.clutter.objects:
+        p = _candidate_centers(probe, scenario.task.clutter.names).mean(axis=0)
+        aim = nominal_grasp_pose(probe, [p[0], p[1], X_center.translation()[2]])
     X_grasp = RigidTransform(X_center.rotation(),
                              X_center.translation() + [0.0, 0.0, scenario.task.grasp_height])
-    approach = X_grasp.rotation().matrix()[:, 2]
-    X_start = RigidTransform(X_grasp.rotation(),
-                             X_grasp.translation() - scenario.task.start_distance * approach)
+    X_aim = RigidTransform(aim.rotation(),
+                           aim.translation() + [0.0, 0.0, scenario.task.grasp_height])
+    approach = X_aim.rotation().matrix()[:, 2]
+    X_start = RigidTransform(X_aim.rotation(),
+                             X_aim.translation() - scenario.task.start_distance * approach)
     q = _roomiest_posture(probe, X_start)
     if q is None:
         raise ScenarioError(f"{where}: task.start_distance: no arm posture puts the TCP "
@@ -193,8 +246,9 @@ def _start_posture(scenario: AssistedTaskScenario):
 class TaskOptions:
     """What a command line (``run drinking --assistance off``) or a study cell changes in a
     task scenario; None keeps the file's."""
-    assistance: typing.Optional[bool] = None
-    """False: the trigger only toggles the hand, and the participant moves in 3-D."""
+    assistance: typing.Optional[typing.Union[bool, str]] = None
+    """The assistance (:data:`~.assistance.ASSISTANCE`; False/``off``: ``manual``, the
+    trigger only toggles the hand, and the participant moves in 3-D)."""
     hmi: typing.Optional[str] = None
     """``participant`` (the simulated BCI), ``ideal`` (its intention itself, without neurons
     or decoder) or ``udp`` (a decoder process or ``assistive-drake hmi-send``)."""
@@ -210,6 +264,8 @@ class TaskOptions:
     HMI_KINDS = ("participant", "ideal", "udp")
 
     def check(self, where: str) -> None:
+        if self.assistance is not None:
+            assistance_mode(self.assistance, where, "assistance")
         if self.hmi is not None and self.hmi not in self.HMI_KINDS:
             raise ScenarioError(f"{where}: hmi: expected one of {', '.join(self.HMI_KINDS)}, "
                                 f"got {self.hmi!r}")
@@ -226,9 +282,11 @@ class TaskOptions:
 
 def add_arguments(parser) -> None:
     """``run NAME`` options of a task scenario (:class:`TaskOptions`)."""
-    parser.add_argument("--assistance", choices=("on", "off"), default=None,
-                        help="off: the trigger only toggles the hand, the participant moves "
-                             "in 3-D (the shipped 3-D decoder)")
+    parser.add_argument("--assistance", choices=("on", "off", *ASSISTANCE), default=None,
+                        help="on = skills (the DLR skill machine), off = manual (the trigger "
+                             "only toggles the hand, the participant moves in 3-D: the "
+                             "shipped 3-D decoder); blend, hindsight: shared autonomy toward "
+                             "the most likely object; skills+blend, skills+hindsight: both")
     parser.add_argument("--hmi", choices=TaskOptions.HMI_KINDS, default=None,
                         help="participant: simulated BCI (default); ideal: its intention "
                              "itself, without neurons or decoder; udp: a decoder process or "
@@ -246,7 +304,7 @@ def add_arguments(parser) -> None:
 
 def apply_arguments(scenario: "AssistedTaskScenario", args) -> "AssistedTaskScenario":
     """The scenario with :func:`add_arguments`'s options applied."""
-    assistance = None if args.assistance is None else args.assistance == "on"
+    assistance = args.assistance
     return apply_options(scenario, TaskOptions(
         assistance=assistance, hmi=args.hmi, udp_port=args.udp_port,
         dims=getattr(args, "dims", None), participant=getattr(args, "participant", None)))
@@ -260,7 +318,7 @@ def apply_options(scenario: "AssistedTaskScenario",
     if options.assistance is not None:
         planner = dataclasses.replace(planner, assistance=options.assistance)
     dims = options.dims
-    if dims is not None or not planner.assistance:
+    if dims is not None or not planner.skilled():
         dims = dims or 3
         other, mine = f"decoder_{5 - dims}d.npz", f"decoder_{dims}d.npz"
         if hmi.participant is not None and hmi.participant.decoder.endswith(other):
@@ -336,6 +394,7 @@ def build(scenario: AssistedTaskScenario, meshcat=None) -> BuiltDiagram:
     where = scenario.source or scenario.name
     _check_drivers(scenario, where)
     check(scenario, where)
+    scenario = with_clutter(scenario)
     q_start, X_grasp, place = _start_posture(scenario)
 
     at_start_posture = arm_posture_hook(scenario.drivers.arm.model_instance, q_start)
@@ -346,14 +405,17 @@ def build(scenario: AssistedTaskScenario, meshcat=None) -> BuiltDiagram:
     library = load_library(scenario.planner.library_name(), where)
     params = dataclasses.replace(scenario.planner.params, dims=hmi.dims,
                                  place=[float(v) for v in place])
+    candidates = scenario.task.clutter.names
+    masses = [_object_mass(scenario, plant, n) for n in candidates or [scenario.task.object]]
+    planner = builder.AddNamedSystem("planner", AssistivePlanner(
+        library, params, masses, candidates=candidates))
     obj = plant.GetModelInstanceByName(scenario.task.object)
-    mass = sum(plant.get_body(b).default_mass() for b in plant.GetBodyIndices(obj))
-    if scenario.task.object == scenario.bottle.model_instance:
-        mass = BOTTLE_FILL_MASS_KG[scenario.bottle.fill]
-    planner = builder.AddNamedSystem("planner", AssistivePlanner(library, params, mass))
     p_obj = builder.AddNamedSystem("object_position", FramePosition(
         plant, plant.GetFrameByName("center", obj)))
     builder.Connect(station.output("body_poses"), p_obj.get_input_port_body_poses())
+    if candidates:
+        p_objects = _add_positions(builder, station, candidates, "object_positions")
+        builder.Connect(p_objects.get_output_port(0), planner.get_input_port_p_WObjects())
     parts = {"hmi": hmi, "planner": planner}
     user_model = scenario.perception.tracker.user_model
     user = (plant.GetModelInstanceByName(user_model)
@@ -374,7 +436,19 @@ def build(scenario: AssistedTaskScenario, meshcat=None) -> BuiltDiagram:
         parts["face_tracker"] = tracker
     elif mouth is not None:
         builder.Connect(mouth.get_output_port_p_WF(), planner.get_input_port_p_WMouth())
-    for port, source in (("velocity", hmi.velocity), ("trigger", hmi.trigger),
+    goals = (p_objects.get_output_port(0) if candidates else p_obj.get_output_port_p_WF())
+    n_goals = max(len(candidates), 1)
+    move = planner.mode_names.index("MOVE")
+    velocity, sharing = hmi.velocity, sharing_of(scenario.planner.mode(where))
+    shared = None
+    if sharing:
+        shared = add_shared_autonomy(
+            builder, sharing, scenario.planner.sharing, velocity=hmi.velocity,
+            X_WT=station.output("arm.X_WT"), p_WGoals=goals, n_goals=n_goals, dims=hmi.dims,
+            mode=planner.get_output_port_mode(), move=move)
+        velocity = shared["velocity"]
+        parts.update(shared["systems"])
+    for port, source in (("velocity", velocity), ("trigger", hmi.trigger),
                          ("X_WT", station.output("arm.X_WT")),
                          ("contact", station.output("arm.contact")),
                          ("grasp_state", station.output("hand.grasp_state")),
@@ -384,7 +458,15 @@ def build(scenario: AssistedTaskScenario, meshcat=None) -> BuiltDiagram:
         builder.Connect(hmi.stale, planner.get_input_port_hmi_stale())
     if "arm.fault" in station.output_names():  # the scenario has a health monitor
         builder.Connect(station.output("arm.fault"), planner.get_input_port_fault())
-    builder.Connect(planner.get_output_port_V_WT_commanded(), station.input("arm.V_WT_commanded"))
+    command, events = planner.get_output_port_V_WT_commanded(), None
+    if scenario.planner.events is not None:
+        events = add_event_levels(
+            builder, scenario.planner.events, V_WT_commanded=command,
+            X_WT=station.output("arm.X_WT"), p_WObjects=goals, n_objects=n_goals,
+            mode=planner.get_output_port_mode(), move=move)
+        command = events["V_WT"]
+        parts.update(events["systems"])
+    builder.Connect(command, station.input("arm.V_WT_commanded"))
     builder.Connect(planner.get_output_port_hand_command(), station.input("hand.command"))
     builder.Connect(planner.get_output_port_payload_kg(), station.input("arm.payload_kg"))
     builder.Connect(planner.get_output_port_release_block(), station.input("arm.release_block"))
@@ -422,6 +504,12 @@ def build(scenario: AssistedTaskScenario, meshcat=None) -> BuiltDiagram:
         ports["subgoal"] = task.get_output_port_subgoal()
         ports["p_WG"] = task.get_output_port_p_WG()
         ports["velocity"] = hmi.velocity
+    if shared is not None:
+        ports["user_share"] = shared["user_share"]
+        ports["posterior"] = shared["posterior"]
+        ports["entropy"] = shared["entropy"]
+    if events is not None:
+        ports["event_level"] = events["event_level"]
     if tracker is not None:
         ports["p_WMouth_tracked"] = tracker.p_WMouth
         ports["tracker_valid"] = tracker.valid
@@ -435,13 +523,34 @@ def build(scenario: AssistedTaskScenario, meshcat=None) -> BuiltDiagram:
     return built
 
 
+def _object_mass(scenario, plant, name: str) -> float:
+    """The object's mass, kg (the bottle's by its fill)."""
+    if name == scenario.bottle.model_instance:
+        return BOTTLE_FILL_MASS_KG[scenario.bottle.fill]
+    instance = plant.GetModelInstanceByName(name)
+    return sum(plant.get_body(b).default_mass() for b in plant.GetBodyIndices(instance))
+
+
+def _add_positions(builder, station, names, name: str):
+    """A Multiplexer of the ``center`` frames' world positions of the model instances
+    ``names`` (3 each, in order), named ``name``."""
+    plant = station.plant
+    mux = builder.AddNamedSystem(name, Multiplexer([3] * len(names)))
+    for i, n in enumerate(names):
+        frame = builder.AddNamedSystem(f"{n}_position", FramePosition(
+            plant, plant.GetFrameByName("center", plant.GetModelInstanceByName(n))))
+        builder.Connect(station.output("body_poses"), frame.get_input_port_body_poses())
+        builder.Connect(frame.get_output_port_p_WF(), mux.get_input_port(i))
+    return mux
+
+
 def _subgoals(scenario: AssistedTaskScenario, where: str) -> list:
     """The participant's sub-goals with the scenario's assistance."""
-    kind = "assisted" if scenario.planner.assistance else "manual"
+    kind = "assisted" if scenario.planner.skilled() else "manual"
     goals = scenario.task.subgoals.get(kind)
     if not goals:
         have = ", ".join(scenario.task.subgoals) or "none"
         raise ScenarioError(f"{where}: task.subgoals.{kind}: the participant has no sub-goals "
-                            f"for planner.assistance: {str(scenario.planner.assistance).lower()}"
+                            f"for planner.assistance: {scenario.planner.mode()}"
                             f" (sub-goals for: {have})")
     return goals
