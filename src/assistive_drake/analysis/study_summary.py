@@ -8,20 +8,13 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from .autonomy_summary import (AUTONOMY_WHY, autonomy_markdown, autonomy_rows,
+                               is_autonomy_study, plot_autonomy)
 from .figures import save_figure
+from .intervals import wilson_interval
 
 __all__ = ["PAPER", "failure_reason", "markdown_table", "paper_markdown", "plot_summary",
            "summarize", "wilson_interval", "write_summary"]
-
-
-def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """The Wilson score interval of a success rate (95 % for z = 1.96)."""
-    if n == 0:
-        return 0.0, 1.0
-    p = successes / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return max(0.0, centre - half), min(1.0, centre + half)
 
 
 def _mean_interval(values) -> tuple[float | None, float | None, float | None]:
@@ -136,8 +129,15 @@ def write_summary(out: Path, lines: list[dict], title: str = "",
         writer.writeheader()
         writer.writerows(rows)
     (out / "summary.md").write_text((f"# {title}\n\n" if title else "") + markdown_table(rows))
-    (out / "paper.md").write_text(paper_markdown(lines, title, participant))
-    png = save_figure(plot_summary(rows, title), out / "summary.png")
+    if is_autonomy_study(lines):
+        paper = autonomy_markdown(lines, title) + AUTONOMY_WHY
+        if participant is not None:
+            paper += "\n".join(participant_markdown(participant)) + "\n"
+        (out / "paper.md").write_text(paper)
+        png = save_figure(plot_autonomy(autonomy_rows(lines), title), out / "summary.png")
+    else:
+        (out / "paper.md").write_text(paper_markdown(lines, title, participant))
+        png = save_figure(plot_summary(rows, title), out / "summary.png")
     return [out / "summary.csv", out / "summary.md", out / "paper.md", Path(png)]
 
 

@@ -33,6 +33,7 @@ from ..resources import diagrams_dir
 from ..scenario_files import load_scenario, scenario_path
 from ..simulate import simulate
 from ..tasks import TaskOptions, apply_options
+from ..tasks.assistance import assistance_mode, library_of
 from ..typed_yaml import load_typed
 from ..validation import (ScenarioError, check_choice, check_number, check_schema,
                           read_yaml_mapping)
@@ -46,15 +47,24 @@ _SUFFIX = ".study.yaml"
 KEYS = ("success", "task_complete", "task_time_s", "phase_times_s", "assistive_fraction",
         "triggers", "ignored_triggers", "grasp_attempts", "failed_grasps", "dropped",
         "knocked_over", "final_mode", "bottle_upright_error_m", "object_tilt_deg",
-        "max_wall_penetration_m", "sim_time_s")
+        "max_wall_penetration_m", "sim_time_s", "assistance", "reach_s", "grasp_lift_s",
+        "wrong_object_attempts", "wrong_object_grasps", "objects_pushed",
+        "target_pushed_while_aligning", "max_push_m", "user_dominant_fraction",
+        "user_share_mean", "path_length_m")
 
 
 @dataclasses.dataclass(frozen=True)
 class StudyGrid:
     """The conditions; a study runs every combination of the non-empty lists."""
-    assistance: typing.List[bool] = dataclasses.field(default_factory=lambda: [True])
-    """true (the assistive planner) and/or false (the trigger only toggles the hand); the
-    cells say ``assistance=on|off``."""
+    assistance: typing.List[typing.Union[bool, str]] = dataclasses.field(
+        default_factory=lambda: [True])
+    """true (the assistive planner's skills) and/or false (the trigger only toggles the hand),
+    or assistances by name (``manual``, ``skills``, ``blend``, ``hindsight``,
+    ``skills+blend``, ``skills+hindsight``); the cells say ``assistance=on|off`` for the
+    booleans, the name otherwise."""
+    scenario: typing.List[str] = dataclasses.field(default_factory=list)
+    """Task scenarios (shipped names or paths relative to the study file; empty: the
+    study's ``scenario``): the same conditions in several scenes."""
     hmi: typing.List[str] = dataclasses.field(default_factory=lambda: ["participant"])
     """``participant`` (the simulated BCI) and/or ``ideal`` (its intention itself)."""
     n_tuned: typing.List[int] = dataclasses.field(default_factory=list)
@@ -106,6 +116,8 @@ class Study:
         if g.visual_delay_s and (g.participant or self.participant):
             raise ScenarioError(f"{where}: grid.visual_delay_s: not with a participant "
                                 f"profile (set visual_delay_s in the profile)")
+        for i, value in enumerate(g.assistance):
+            assistance_mode(value, where, f"grid.assistance[{i}]")
         for key in ("assistance", "hmi"):
             if not getattr(g, key):
                 raise ScenarioError(f"{where}: grid.{key}: expected at least one value")
@@ -117,10 +129,17 @@ class Study:
     def cells(self) -> list[dict]:
         """The grid's combinations, in a fixed order (each a {condition: value} dict)."""
         axes = [(f.name, getattr(self.grid, f.name)) for f in dataclasses.fields(self.grid)]
-        axes = [(k, ["on" if x else "off" for x in v] if k == "assistance" else v)
+        axes = [(k, [_assistance_cell(x) for x in v] if k == "assistance" else v)
                 for k, v in axes if v]
         return [dict(zip([k for k, _ in axes], combo))
                 for combo in itertools.product(*[v for _, v in axes])]
+
+
+def _assistance_cell(value) -> str:
+    """A cell's name for an assistance: on/off for the booleans, else the name."""
+    if isinstance(value, bool):
+        return "on" if value else "off"
+    return value
 
 
 @dataclasses.dataclass(frozen=True)
@@ -170,17 +189,20 @@ def load_study(name_or_path: str) -> Study:
                                 study.participant else "",
                                 grid=dataclasses.replace(study.grid, participant=[
                                     resolved(n) for n in study.grid.participant]))
-    s = load_scenario(_scenario_source(study))
-    if s.diagram != "assisted_task":
-        raise ScenarioError(f"{where}: scenario: a study runs task scenarios (diagram "
-                            f"assisted_task: drinking, pick_place, ...), got diagram "
-                            f"{s.diagram!r}")
+    for i, name in enumerate(study.grid.scenario or [study.scenario]):
+        key = f"grid.scenario[{i}]" if study.grid.scenario else "scenario"
+        s = load_scenario(_scenario_source(study, name))
+        if s.diagram != "assisted_task":
+            raise ScenarioError(f"{where}: {key}: a study runs task scenarios (diagram "
+                                f"assisted_task: drinking, pick_place, ...), got diagram "
+                                f"{s.diagram!r}")
     return study
 
 
-def _scenario_source(study: Study) -> str:
-    relative = Path(study.source).parent / study.scenario
-    return str(relative) if relative.is_file() else study.scenario
+def _scenario_source(study: Study, name: str = "") -> str:
+    name = name or study.scenario
+    relative = Path(study.source).parent / name
+    return str(relative) if relative.is_file() else name
 
 
 def _participant(scenario, cell: dict):
@@ -218,9 +240,7 @@ def _cell_scenario(spec: TrialSpec):
         if spec.decoder:
             hmi = dataclasses.replace(hmi, decoder=spec.decoder)
         s = dataclasses.replace(s, hmi=dataclasses.replace(s.hmi, participant=hmi))
-    assistance = cell.get("assistance")
-    s = apply_options(s, TaskOptions(
-        assistance=None if assistance is None else assistance == "on", hmi=cell.get("hmi")))
+    s = apply_options(s, TaskOptions(assistance=cell.get("assistance"), hmi=cell.get("hmi")))
     if cell.get("hmi") == "ideal" and "visual_delay_s" in cell:
         ideal = s.hmi.ideal
         s = dataclasses.replace(s, hmi=dataclasses.replace(s.hmi, ideal=dataclasses.replace(
@@ -278,15 +298,17 @@ def _calibrate(job: _Calibration) -> str:
 
 def trial_specs(study: Study, out: Path, trials_per_cell: int | None = None):
     """(trial specs, calibrations they need) of the study, in its order."""
-    scenario = _scenario_source(study)
-    base = load_scenario(scenario)
     n = trials_per_cell or study.trials_per_cell
     specs, jobs = [], {}
     for cell in study.cells():
+        scenario = _scenario_source(study, cell.get("scenario", ""))
+        base = load_scenario(scenario)
         decoder = ""
         participant, changed = _participant(base, cell)
         if changed:
-            dims = 3 if cell.get("assistance") == "off" else 2
+            manual = library_of(assistance_mode(cell.get("assistance", "on"), "cell")) \
+                == "manual"
+            dims = 3 if manual else 2
             digest = hashlib.sha256(repr((participant, dims, study.calibration_runs))
                                     .encode()).hexdigest()[:12]
             decoder = str((out / "decoders" / f"decoder_{dims}d_{digest}.npz").resolve())

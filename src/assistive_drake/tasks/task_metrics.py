@@ -11,6 +11,7 @@ from ..analysis.timeline_plots import assistive_fraction, plot_task_timeline
 from ..control.virtual_environment import walls_from_params
 from ..parts import BuiltDiagram
 from ..planner import FREE_MODES
+from .autonomy_metrics import autonomy_metrics
 
 __all__ = ["attach_metrics"]
 
@@ -27,6 +28,8 @@ def attach_metrics(built: BuiltDiagram, *, place) -> None:
     place = np.asarray(place, dtype=float)
     kernel = scenario.drivers.arm.kernel
     walls = walls_from_params(kernel.walls) if kernel.walls is not None else []
+    frames = {n: plant.GetFrameByName("center", plant.GetModelInstanceByName(n))
+              for n in (scenario.task.clutter.names or [scenario.task.object])}
 
     def planner_context(context):
         return planner.GetMyContextFromRoot(context)
@@ -155,6 +158,8 @@ def attach_metrics(built: BuiltDiagram, *, place) -> None:
             "final_mode": planner.mode(pc),
             "transitions": [[round(r.t, 3), r.source, r.target, r.cause] for r in transitions],
         })
+        out["assistance"] = scenario.planner.mode()
+        out.update(autonomy_metrics(plant, frames, scenario.task.object, log, transitions))
         if "p_WMouth_true" in log.data:
             out.update(_tracking_metrics(log, transitions, planner.library))
         out.update(_link_metrics(built.parts["hmi"], final))
@@ -166,7 +171,7 @@ def attach_metrics(built: BuiltDiagram, *, place) -> None:
         log = built.logs.read(context)
         trigger = log.trace("trigger")[0]
         rises = log.times[np.flatnonzero((trigger[1:] >= 0.5) & (trigger[:-1] < 0.5)) + 1]
-        mode = "assistance on" if scenario.planner.assistance else "assistance off"
+        mode = f"assistance {scenario.planner.mode()}"
         return plot_task_timeline(planner.transitions(pc), float(context.get_time()),
                                   skill_order=names[2:], triggers=rises,
                                   faults=[(f.at, f.until, _fault_label(f))
@@ -188,6 +193,10 @@ def attach_metrics(built: BuiltDiagram, *, place) -> None:
             f"grasps: {m['grasp_attempts']} attempts, {m['failed_grasps']} failed; "
             f"dropped: {'yes' if m['dropped'] else 'no'}"
             f"{' (knocked over before the grasp)' if m['knocked_over'] else ''}",
+            f"reach {_s(m.get('reach_s'))}, grasp and lift {_s(m.get('grasp_lift_s'))}; "
+            f"wrong-object grasps {m.get('wrong_object_grasps', 0)}, objects pushed "
+            f"{m.get('objects_pushed', 0)}; the user's command dominant "
+            f"{_pct(m.get('user_dominant_fraction'))} of free control",
             f"object {1000 * m['bottle_upright_error_m']:.0f} mm from its place target, "
             f"tilted {m['object_tilt_deg']:.1f}°; wall penetration "
             f"{1000 * m['max_wall_penetration_m']:.1f} mm",
@@ -195,6 +204,14 @@ def attach_metrics(built: BuiltDiagram, *, place) -> None:
 
     built.metrics, built.figure, built.figure_name = metrics, figure, "timeline"
     built.status, built.done, built.summary = status, done, summary
+
+
+def _s(x) -> str:
+    return "-" if x is None else f"{x:.1f} s"
+
+
+def _pct(x) -> str:
+    return "-" if x is None else f"{100 * x:.0f} %"
 
 
 def _subgoal_start(log, k: int) -> float | None:
