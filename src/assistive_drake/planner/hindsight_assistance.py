@@ -6,12 +6,11 @@ teleoperation and teaming", IJRR 2018), with the distance-based cost to each goa
 import dataclasses
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from ..validation import ScenarioError, check_number
 from .goal_inference import distance_cost_gradient
 from .policy_blending import user_share
+from .shared_control_policy import SharedControlPolicy
 
 __all__ = ["HindsightAssistance", "HindsightParams", "hindsight_action", "hindsight_command"]
 
@@ -71,7 +70,7 @@ class HindsightParams:
             raise ScenarioError(f"{where}: {p}dims: expected 2 or 3, got {self.dims!r}")
 
 
-class HindsightAssistance(LeafSystem):
+class HindsightAssistance(SharedControlPolicy):
     """Shared autonomy that helps toward what the likely goals have in common.
 
     .. pydrake_system::
@@ -120,70 +119,5 @@ class HindsightAssistance(LeafSystem):
     """
 
     def __init__(self, n_goals: int, params: HindsightParams | None = None):
-        super().__init__()
-        self._params = params = params if params is not None else HindsightParams()
-        params.check("HindsightAssistance", "params")
-        if isinstance(n_goals, bool) or not isinstance(n_goals, (int, np.integer)) \
-                or n_goals < 1:
-            raise ScenarioError(f"HindsightAssistance: n_goals: expected an integer >= 1, "
-                                f"got {n_goals!r}")
-        self._n = n = int(n_goals)
-        dims = params.dims
-        self._velocity = self.DeclareVectorInputPort(name="velocity", size=dims)
-        self._p_WT = self.DeclareVectorInputPort(name="p_WT", size=3)
-        self._p_WGoals = self.DeclareVectorInputPort(name="p_WGoals", size=3 * n)
-        self._posterior = self.DeclareVectorInputPort(name="posterior", size=n)
-        self._law = self.DeclareCacheEntry(
-            description="hindsight command",
-            value_producer=ValueProducer(allocate=lambda: AbstractValue.Make(None),
-                                         calc=self._calc_law),
-            prerequisites_of_calc={self.input_port_ticket(port.get_index()) for port in (
-                self._velocity, self._p_WT, self._p_WGoals, self._posterior)})
-        law = {self._law.ticket()}
-        self._outputs = {
-            name: self.DeclareVectorOutputPort(
-                name=name, size=size, calc=self._output_calc(i), prerequisites_of_calc=law)
-            for i, (name, size) in enumerate((("velocity", dims), ("alpha", 1),
-                                              ("user_share", 1), ("robot_velocity", dims)))}
-
-    @property
-    def params(self) -> HindsightParams:
-        return self._params
-
-    @property
-    def n_goals(self) -> int:
-        return self._n
-
-    def get_input_port_velocity(self):
-        return self._velocity
-
-    def get_input_port_p_WT(self):
-        return self._p_WT
-
-    def get_input_port_p_WGoals(self):
-        return self._p_WGoals
-
-    def get_input_port_posterior(self):
-        return self._posterior
-
-    def get_output_port_velocity(self):
-        return self._outputs["velocity"]
-
-    def get_output_port_alpha(self):
-        return self._outputs["alpha"]
-
-    def get_output_port_user_share(self):
-        return self._outputs["user_share"]
-
-    def get_output_port_robot_velocity(self):
-        return self._outputs["robot_velocity"]
-
-    def _calc_law(self, context, value):
-        value.set_value(hindsight_command(
-            self._velocity.Eval(context), self._p_WT.Eval(context),
-            self._p_WGoals.Eval(context), self._posterior.Eval(context), self._params))
-
-    def _output_calc(self, i: int):
-        def calc(context, output):
-            output.SetFromVector(np.atleast_1d(self._law.Eval(context)[i]))
-        return calc
+        super().__init__("HindsightAssistance", n_goals, params if params is not None else HindsightParams(),
+                         hindsight_command)

@@ -5,11 +5,10 @@
 import dataclasses
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from ..validation import ScenarioError, check_number
 from .goal_inference import distance_cost_gradient
+from .shared_control_policy import SharedControlPolicy
 
 __all__ = ["PolicyBlending", "PolicyBlendingParams", "arbitration", "blend", "user_share"]
 
@@ -86,7 +85,7 @@ class PolicyBlendingParams:
             raise ScenarioError(f"{where}: {p}dims: expected 2 or 3, got {self.dims!r}")
 
 
-class PolicyBlending(LeafSystem):
+class PolicyBlending(SharedControlPolicy):
     """Shared control by linear policy blending toward the most likely goal.
 
     .. pydrake_system::
@@ -123,70 +122,5 @@ class PolicyBlending(LeafSystem):
     """
 
     def __init__(self, n_goals: int, params: PolicyBlendingParams | None = None):
-        super().__init__()
-        self._params = params = params if params is not None else PolicyBlendingParams()
-        params.check("PolicyBlending", "params")
-        if isinstance(n_goals, bool) or not isinstance(n_goals, (int, np.integer)) \
-                or n_goals < 1:
-            raise ScenarioError(f"PolicyBlending: n_goals: expected an integer >= 1, got "
-                                f"{n_goals!r}")
-        self._n = n = int(n_goals)
-        dims = params.dims
-        self._velocity = self.DeclareVectorInputPort(name="velocity", size=dims)
-        self._p_WT = self.DeclareVectorInputPort(name="p_WT", size=3)
-        self._p_WGoals = self.DeclareVectorInputPort(name="p_WGoals", size=3 * n)
-        self._posterior = self.DeclareVectorInputPort(name="posterior", size=n)
-        self._law = self.DeclareCacheEntry(
-            description="blend",
-            value_producer=ValueProducer(allocate=lambda: AbstractValue.Make(None),
-                                         calc=self._calc_law),
-            prerequisites_of_calc={self.input_port_ticket(port.get_index()) for port in (
-                self._velocity, self._p_WT, self._p_WGoals, self._posterior)})
-        law = {self._law.ticket()}
-        self._outputs = {
-            name: self.DeclareVectorOutputPort(
-                name=name, size=size, calc=self._output_calc(i), prerequisites_of_calc=law)
-            for i, (name, size) in enumerate((("velocity", dims), ("alpha", 1),
-                                              ("user_share", 1), ("robot_velocity", dims)))}
-
-    @property
-    def params(self) -> PolicyBlendingParams:
-        return self._params
-
-    @property
-    def n_goals(self) -> int:
-        return self._n
-
-    def get_input_port_velocity(self):
-        return self._velocity
-
-    def get_input_port_p_WT(self):
-        return self._p_WT
-
-    def get_input_port_p_WGoals(self):
-        return self._p_WGoals
-
-    def get_input_port_posterior(self):
-        return self._posterior
-
-    def get_output_port_velocity(self):
-        return self._outputs["velocity"]
-
-    def get_output_port_alpha(self):
-        return self._outputs["alpha"]
-
-    def get_output_port_user_share(self):
-        return self._outputs["user_share"]
-
-    def get_output_port_robot_velocity(self):
-        return self._outputs["robot_velocity"]
-
-    def _calc_law(self, context, value):
-        value.set_value(blend(self._velocity.Eval(context), self._p_WT.Eval(context),
-                              self._p_WGoals.Eval(context), self._posterior.Eval(context),
-                              self._params))
-
-    def _output_calc(self, i: int):
-        def calc(context, output):
-            output.SetFromVector(np.atleast_1d(self._law.Eval(context)[i]))
-        return calc
+        super().__init__("PolicyBlending", n_goals, params if params is not None else PolicyBlendingParams(),
+                         blend)
