@@ -28,8 +28,9 @@ def _first_valid_grasp(transitions):
     return None
 
 
-def _grasp_outcomes(transitions):
-    """[(object named by the grasp's start or None, valid?)] of every grasp."""
+def _grasp_outcomes(transitions, target: str):
+    """[(time, object, valid?)] of every grasp: the object its start names (a planner with
+    candidates names it), else ``target`` (the scene's one object)."""
     out = []
     for i, r in enumerate(transitions):
         if r.target not in _GRASPS:
@@ -37,7 +38,7 @@ def _grasp_outcomes(transitions):
         named = _NAMED.search(r.cause)
         valid = next((("grasp_valid" in e.cause) for e in transitions[i + 1:]
                       if e.source == r.target), False)
-        out.append((named.group(1) if named else None, valid))
+        out.append((r.t, named.group(1) if named else target, valid))
     return out
 
 
@@ -60,28 +61,24 @@ def autonomy_metrics(plant, frames: dict, target: str, log, transitions) -> dict
         out["grasp_lift_s"] = None if held is None else float(held - start)
     else:
         out["reach_s"] = out["grasp_lift_s"] = None
-    outcomes = _grasp_outcomes(transitions)
-    out["wrong_object_attempts"] = sum(1 for name, _ in outcomes
-                                       if name is not None and name != target)
-    out["wrong_object_grasps"] = sum(1 for name, ok in outcomes
-                                     if ok and name is not None and name != target)
+    outcomes = _grasp_outcomes(transitions, target)
+    out["wrong_object_attempts"] = sum(1 for _, name, _ in outcomes if name != target)
+    out["wrong_object_grasps"] = sum(1 for _, name, ok in outcomes if ok and name != target)
     # Objects pushed: each one's horizontal displacement before its own first valid grasp
     # (the whole trial for one never grasped).
     grasped_at = {}
-    for k, r in enumerate(transitions):
-        named = _NAMED.search(r.cause) if r.target in _GRASPS else None
-        if named and named.group(1) not in grasped_at:
-            ok = next((("grasp_valid" in e.cause) for e in transitions[k + 1:]
-                       if e.source == r.target), False)
-            if ok:
-                grasped_at[named.group(1)] = r.t
+    for t_grasp, name, ok in outcomes:
+        if ok:
+            grasped_at.setdefault(name, t_grasp)
     if not frames or not t.size:
         out.update({"objects_pushed": 0, "target_pushed_while_aligning": False,
                     "max_push_m": 0.0})
     else:
         X = log.trace("state")
         scratch = plant.CreateDefaultContext()
-        steps = sorted(set(range(0, t.size, 5)) | {t.size - 1})
+        # Every 0.1 s of the log (a push lasts longer), and the last sample.
+        stride = max(1, int(round(0.1 / np.median(np.diff(t))))) if t.size > 1 else 1
+        steps = sorted(set(range(0, t.size, stride)) | {t.size - 1})
         start = {}
         push = {name: 0.0 for name in frames}
         for i in steps:
