@@ -57,8 +57,32 @@ def test_the_shipped_study_loads():
     assert {c["assistance"] for c in study.cells()} == {"on", "off"}
 
 
+def test_named_assistances_and_scenes_are_cells(tmp_path):
+    study = load_study(write(tmp_path, QUICK.replace(
+        "[true, false]", "[manual, skills+blend]\n  scenario: [drinking_clutter, drinking]")))
+    assert study.cells() == [
+        {"assistance": "manual", "scenario": "drinking_clutter", "hmi": "ideal"},
+        {"assistance": "manual", "scenario": "drinking", "hmi": "ideal"},
+        {"assistance": "skills+blend", "scenario": "drinking_clutter", "hmi": "ideal"},
+        {"assistance": "skills+blend", "scenario": "drinking", "hmi": "ideal"}]
+    specs, _ = trial_specs(study, tmp_path / "out")
+    assert [s.scenario for s in specs[:4]] == ["drinking_clutter"] * 2 + ["drinking"] * 2
+    assert specs[0].key == "assistance=manual scenario=drinking_clutter hmi=ideal seed=0"
+
+
+def test_the_autonomy_study_loads():
+    study = load_study("autonomy")
+    assert {c["assistance"] for c in study.cells()} == {
+        "manual", "skills", "blend", "hindsight", "skills+blend", "skills+hindsight"}
+    assert {c["scenario"] for c in study.cells()} == {"drinking_clutter", "drinking"}
+
+
 @pytest.mark.parametrize("text,fragment", [
     (QUICK + "trails_per_cell: 3\n", "trails_per_cell: unknown key"),
+    (QUICK.replace("[true, false]", "[skills, blend, one_click]"),
+     "grid.assistance[2]: 'one_click' is not available"),
+    (QUICK.replace("[true, false]", "[true]\n  scenario: [drinking, reach]"),
+     "grid.scenario[1]: a study runs task scenarios"),
     (QUICK.replace("[true, false]", "[on, maybe]"), "grid.assistance"),
     (QUICK.replace("hmi: [ideal]", "hmi: [telepathy]"), "grid.hmi: expected one of"),
     (QUICK.replace("hmi: [ideal]", "n_tuned: [0]"), "grid.n_tuned[0]: expected"),
