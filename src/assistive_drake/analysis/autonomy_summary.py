@@ -91,10 +91,10 @@ def autonomy_markdown(lines: list[dict], title: str = "") -> str:
 
 
 def plot_autonomy(rows: list[dict], title: str = "") -> Figure:
-    """Success (Wilson interval), reach time, and the user's share against assistance, one
-    line per scene."""
-    fig = Figure(figsize=(12, 4), layout="constrained")
-    axes = fig.subplots(1, 3)
+    """Success (Wilson interval), reach time, the trials whose target was pushed while
+    aligning, and the user's share, against assistance; one marker per scene."""
+    fig = Figure(figsize=(15, 4), layout="constrained")
+    axes = fig.subplots(1, 4)
     scenes = list(dict.fromkeys(r["scenario"] for r in rows))
     modes = list(dict.fromkeys(r["assistance"] for r in rows))
     x = {m: i for i, m in enumerate(modes)}
@@ -105,12 +105,16 @@ def plot_autonomy(rows: list[dict], title: str = "") -> Figure:
         err = np.array([[rt - r["success_low"], r["success_high"] - rt]
                         for rt, r in zip(rate, group)]).T
         axes[0].errorbar(xs, rate, yerr=err, marker="o", capsize=3, ls="", label=scene or "–")
-        for ax, key in ((axes[1], "reach_s"), (axes[2], "user_dominant")):
+        for ax, key in ((axes[1], "reach_s"), (axes[3], "user_dominant")):
             y = np.array([np.nan if r[key] is None else r[key] for r in group], dtype=float)
             ax.plot(xs, y, marker="o", ls="", label=scene or "–")
+        pushed = np.array([r["pushed_while_aligning"] / r["trials"] for r in group])
+        axes[2].plot(xs, pushed, marker="s", ls="", label=scene or "–")
     for ax, label, ylim in ((axes[0], "success rate", (-0.05, 1.05)),
                             (axes[1], "reach: start to the valid grasp (s, median)", None),
-                            (axes[2], "user's command dominant (share of free control)",
+                            (axes[2], "trials with the target pushed while aligning",
+                             (-0.05, 1.05)),
+                            (axes[3], "user's command dominant (share of free control)",
                              (-0.05, 1.05))):
         ax.set_xticks(range(len(modes)), modes, rotation=30, ha="right")
         ax.set_ylabel(label)
