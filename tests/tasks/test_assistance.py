@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from assistive_drake.build import build_diagram
+from assistive_drake.cli import main
 from assistive_drake.control import EventLevelParams
 from assistive_drake.scenario_files import load_scenario
 from assistive_drake.tasks import TaskOptions, apply_options
@@ -77,6 +78,18 @@ def test_event_levels_in_the_command_path(clutter):
     assert {"event_levels", "event_gate"} <= names
 
 
+def _bad_file(tmp_path, body):
+    """The drinking scenario with its planner section replaced (its decoder path made
+    absolute, so that the file may live elsewhere)."""
+    source = Path(load_scenario("drinking").source)
+    text = source.read_text()
+    head, rest = text.split("\nplanner:", 1)
+    tail = "task:" + rest.split("\ntask:", 1)[1]
+    bad = tmp_path / "bad.scenario.yaml"
+    bad.write_text(head.replace("decoders/", f"{source.parent}/decoders/") + "\n" + body + tail)
+    return bad
+
+
 @pytest.mark.parametrize("body, fragment", [
     ("planner: {assistance: maybe}\n", "planner.assistance: expected one of manual"),
     ("planner: {assistance: one_click}\n", "'one_click' is not available"),
@@ -86,27 +99,26 @@ def test_event_levels_in_the_command_path(clutter):
     ("planner: {events: {restricted: {resistance: 2.0}}}\n",
      "planner.events.restricted.resistance"),
 ])
-def test_bad_values_exit_2_with_one_line(tmp_path, body, fragment):
-    # The drinking scenario with its planner section replaced (beside the shipped file, so
-    # that its decoder path resolves).
-    source = Path(load_scenario("drinking").source)
-    text = source.read_text()
-    head, rest = text.split("\nplanner:", 1)
-    tail = "task:" + rest.split("\ntask:", 1)[1]
-    bad = tmp_path / "bad.scenario.yaml"
-    bad.write_text(head.replace("decoders/", f"{source.parent}/decoders/") + "\n" + body + tail)
+def test_bad_values_are_one_line_errors(tmp_path, body, fragment):
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(_bad_file(tmp_path, body))
+    assert "\n" not in str(info.value) and fragment in str(info.value), str(info.value)
+
+
+def test_a_bad_value_exits_2_with_one_line(tmp_path):
+    bad = _bad_file(tmp_path, "planner: {assistance: maybe}\n")
     proc = subprocess.run(CLI + ["run", str(bad), "--no-html", "--duration", "0.01"],
                           capture_output=True, text=True)
     assert proc.returncode == 2, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in proc.stderr, proc.stderr
-    assert fragment in lines[0]
+    assert "planner.assistance: expected one of manual" in lines[0]
 
 
 @pytest.mark.parametrize("value, fragment", [("bogus", "invalid choice: 'bogus'"),
                                              ("one_click", "invalid choice: 'one_click'")])
-def test_bad_command_line_assistance(value, fragment):
-    proc = subprocess.run(CLI + ["run", "drinking", "--assistance", value],
-                          capture_output=True, text=True)
-    assert proc.returncode == 2 and "Traceback" not in proc.stderr
-    assert fragment in proc.stderr
+def test_bad_command_line_assistance(value, fragment, capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["run", "drinking", "--assistance", value])
+    err = capsys.readouterr().err
+    assert info.value.code == 2 and "Traceback" not in err and fragment in err

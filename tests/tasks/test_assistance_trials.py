@@ -1,6 +1,7 @@
-"""Every assistance completes the drinking task (grasp, lift, carry, put back) with the ideal
-HMI (the simulated participant's intention itself), and the shared-autonomy ones actually
-share: the robot's part of the command outweighs the user's some of the time.
+"""Every assistance completes a pick-and-place of the bottle (grasp it, lift it, put it back:
+the drinking scene and station, the drink left out to keep the test short) with the ideal HMI
+(the simulated participant's intention itself), and the shared-autonomy ones actually share:
+the robot's part of the command outweighs the user's some of the time.
 
 (``pick_place`` is not used: without the skills its participant steers at the glass's centre,
 3 cm below its grasp height, and the hand does not enclose it — a known gap of that task's
@@ -14,14 +15,34 @@ from assistive_drake import build_diagram, load_scenario, simulate
 from assistive_drake.tasks import TaskOptions, apply_options
 from assistive_drake.tasks.assistance import ASSISTANCE
 
-BASE = load_scenario("drinking")
+PICK_BOTTLE = """\
+base: drinking
+description: pick the bottle up and put it back
+task:
+  subgoals:
+    assisted:
+    - {name: "align with the bottle, trigger the grasp", tag: grasp, goal: object, until: [lift]}
+    - {name: "above its place, trigger the release", tag: release, goal: place, until: [release]}
+    - {name: "done: rest", tag: rest, goal: here, cue: false}
+    manual:
+    - {name: "align with the bottle, close the hand", tag: grasp, goal: object, until: [hold]}
+    - {name: "put it back, open the hand", tag: release, goal: place, until: [open]}
+    - {name: "done: rest", tag: rest, goal: here, cue: false}
+simulation: {duration: 60.0}
+recording: {html: false}
+"""
+
+
+@pytest.fixture(scope="module")
+def base(tmp_path_factory):
+    path = tmp_path_factory.mktemp("tasks") / "pick_bottle.scenario.yaml"
+    path.write_text(PICK_BOTTLE)
+    return load_scenario(path)
 
 
 @pytest.fixture(scope="module", params=list(ASSISTANCE))
-def trial(request):
-    s = apply_options(BASE, TaskOptions(assistance=request.param, hmi="ideal"))
-    s = dataclasses.replace(s, recording=dataclasses.replace(s.recording, html=False),
-                            simulation=dataclasses.replace(s.simulation, duration=90.0))
+def trial(request, base):
+    s = apply_options(base, TaskOptions(assistance=request.param, hmi="ideal"))
     return request.param, simulate(build_diagram(s), progress=False).metrics
 
 
@@ -30,7 +51,7 @@ def test_each_assistance_completes_the_pick_task(trial):
     assert m["assistance"] == mode
     assert m["success"], (mode, m.get("end_reason"), m["transitions"])
     assert m["wrong_object_grasps"] == 0 and m["reach_s"] is not None
-    assert m["path_length_m"] > 0.5  # to the bottle, the mouth (~0.5 m away) and back
+    assert m["path_length_m"] > 0.1  # to the bottle and back
 
 
 def test_shared_autonomy_shares_and_the_others_do_not(trial):
